@@ -74,7 +74,7 @@ GRIPPER_OPEN_WIDTH = 0.035  # m, gap between the fingers when open (SPEC)
 FINGER_FRICTION = 1.0  # twin default: printed PLA/TPU pad on wood
 # Twin default: depth of the V notch cut into each finger's inner face near its tip, which
 # centres a cylindrical piece base that is off the square centre.
-FINGER_NOTCH_ANGLE_DEG = 120.0  # included angle of the V
+FINGER_NOTCH_ANGLE_DEG = 140.0  # included angle of the V (a 12 mm pawn stem still leaves a gap)
 FINGER_NOTCH_HEIGHT = 0.020  # m, height of the notched pad at the fingertip
 
 # --------------------------------------------------------------------------------------------
@@ -100,7 +100,7 @@ RESERVE_CENTRE = (-0.34, 0.30)  # m, world (x, y): spare pieces for promotions, 
 # Hover view: the camera this high above the board centre, looking straight down (whole board).
 HOVER_CAMERA_HEIGHT = 0.60  # m above the board surface
 # Ready view: the camera low, on the robot's side of the board, looking at the board centre.
-READY_CAMERA_POSITION = (0.0, 0.06, 0.42)  # m, world
+READY_CAMERA_POSITION = (0.0, 0.12, 0.50)  # m, world
 READY_CAMERA_TARGET = (0.0, 0.42, 0.0)  # m, world (a little beyond the board centre)
 # Side views for re-capture: the ready camera moved this far along x (left / right).
 SIDE_VIEW_OFFSET = 0.12  # m
