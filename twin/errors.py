@@ -23,3 +23,27 @@ class UnknownViewError(TwinError, ValueError):
 
 class OutputError(TwinError, OSError):
     """An output path that cannot be written."""
+
+
+class IllegalMoveError(TwinError, ValueError):
+    """A chess move that is not legal in the position it is meant for."""
+
+
+class MoveCodeError(TwinError, ValueError):
+    """A robot move code (UCI move + five 0/1 flags) that cannot be parsed."""
+
+
+class PlanError(TwinError, ValueError):
+    """A sequence of robot steps that does not fit the board it is applied to."""
+
+
+class MarkersNotFoundError(TwinError, RuntimeError):
+    """Fewer than the board's four ArUco markers were seen; the message names the missing ids."""
+
+
+class InconsistentMarkersError(TwinError, RuntimeError):
+    """Marker positions that no flat board of the known size explains (distances, heights, fit)."""
+
+
+class BoardNotInViewError(TwinError, RuntimeError):
+    """A camera view that does not contain the board (no marker seen, or board outside the image)."""
