@@ -7,6 +7,7 @@ Every error a user can cause is a :class:`twin.errors.TwinError`; it is printed 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 from collections.abc import Callable, Sequence
@@ -15,6 +16,14 @@ from twin.errors import TwinError
 
 #: Exit status of a command that failed on bad input.
 EXIT_ERROR = 2
+#: Modules that add subcommands of their own: each has ``register(subparsers)``, which adds its
+#: parsers with ``set_defaults(func=...)``; a func takes the parsed args and returns the exit
+#: status. They must import MuJoCo, torch and the like lazily, inside their funcs.
+SUBCOMMAND_MODULES = (
+    "twin.perception.commands",
+    "twin.robot.commands",
+    "twin.datagen.commands",
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -131,6 +140,15 @@ def build_parser() -> argparse.ArgumentParser:
     fetch = assets_sub.add_parser("fetch-panda", help="put the Panda model in the cache")
     _add_panda(fetch)
     fetch.set_defaults(func=_cmd_assets_fetch)
+
+    for module_name in SUBCOMMAND_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name != module_name:
+                raise
+            continue
+        module.register(sub)
     return parser
 
 
