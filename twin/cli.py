@@ -50,8 +50,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
         raise TwinError(f"image size must be positive, got {args.width}x{args.height}")
     _check_writable(args.out)
     offscreen = (max(args.width, DEFAULT_OFFSCREEN[0]), max(args.height, DEFAULT_OFFSCREEN[1]))
+    # In a robot view the arm stands in that view's pose, as the real robot does to take it.
+    arm_pose = args.view if args.view in views.ROBOT_VIEWS else "ready"
     scene = build_scene(SceneConfig(fen=args.fen, seed=args.seed, panda_path=args.panda,
-                                    offscreen=offscreen))
+                                    offscreen=offscreen, arm_pose=arm_pose))
     with SceneRenderer(scene) as renderer:
         image = renderer.render(args.view, args.width, args.height)
     out = write_png(args.out, image)

@@ -128,7 +128,7 @@ def _add_options(spec: mujoco.MjSpec, cfg: SceneConfig) -> None:
     spec.option.impratio = 10.0
     spec.visual.global_.offwidth = int(cfg.offscreen[0])
     spec.visual.global_.offheight = int(cfg.offscreen[1])
-    spec.visual.quality.shadowsize = 4096
+    spec.visual.quality.shadowsize = 2048  # 4096 doubles the cost of a software-rendered frame
     spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
     spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
     spec.visual.headlight.specular = [0.05, 0.05, 0.05]
@@ -143,7 +143,7 @@ def _add_room_and_table(spec: mujoco.MjSpec) -> None:
     spec.add_texture(name="floor", type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, rgb1=[0.42, 0.42, 0.44],
                      rgb2=[0.38, 0.38, 0.40], width=512, height=512)
-    floor = spec.add_material(name="floor", texrepeat=[8, 8], reflectance=0.05)
+    floor = spec.add_material(name="floor", texrepeat=[8, 8])  # no reflectance: an extra pass
     floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "floor"
     spec.add_material(name="table", rgba=[0.80, 0.80, 0.78, 1.0], specular=0.1, shininess=0.1)
     world = spec.worldbody
@@ -165,7 +165,7 @@ def _add_room_and_table(spec: mujoco.MjSpec) -> None:
 def _add_board(spec: mujoco.MjSpec, pose: config.BoardPose) -> None:
     spec.assets = {**spec.assets, "board.png": board_asset.encode_png(board_asset.board_texture())}
     spec.add_texture(name="board", type=mujoco.mjtTexture.mjTEXTURE_2D, file="board.png")
-    mat = spec.add_material(name="board", specular=0.15, shininess=0.3, reflectance=0.02)
+    mat = spec.add_material(name="board", specular=0.15, shininess=0.3)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "board"
     body = spec.worldbody.add_body(name="board", pos=[pose.x, pose.y, 0.0], quat=_quat_z(pose.yaw))
     half = config.BOARD_SIZE / 2
