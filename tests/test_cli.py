@@ -5,6 +5,7 @@ import json
 import chess
 import cv2
 import mujoco
+import numpy as np
 import pytest
 
 from twin import config
@@ -19,13 +20,21 @@ def _error_line(capsys) -> str:
     return lines[0]
 
 
-def test_render_writes_a_png(tmp_path, capsys):
+def test_render_writes_a_png_and_its_camera(tmp_path, capsys):
     out = tmp_path / "sub" / "ready.png"
     assert main(["render", "--fen", "startpos", "--view", "ready", "--width", "160",
-                 "--height", "90", "--out", str(out), "--seed", "1"]) == 0
+                 "--height", "90", "--out", str(out), "--seed", "1",
+                 "--camera-out", str(tmp_path / "cam.json")]) == 0
     image = cv2.imread(str(out))
     assert image.shape == (90, 160, 3)
     assert image.std() > 10  # not a blank frame
+    camera = json.loads((tmp_path / "cam.json").read_text())
+    assert camera["width"] == 160 and camera["height"] == 90
+    K = np.array(camera["K"])
+    assert np.isclose(K[1, 1], 45 / np.tan(np.radians(config.CAMERA_FOVY_DEG) / 2))
+    T = np.array(camera["T_world_cam"])
+    assert np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-9)
+    assert T[2, 2] < 0  # the ready view looks down at the board
 
 
 def test_scene_command_writes_loadable_mjcf(tmp_path, capsys):

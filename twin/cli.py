@@ -49,6 +49,8 @@ def _cmd_render(args: argparse.Namespace) -> int:
     if args.width <= 0 or args.height <= 0:
         raise TwinError(f"image size must be positive, got {args.width}x{args.height}")
     _check_writable(args.out)
+    if args.camera_out:
+        _check_writable(args.camera_out)
     offscreen = (max(args.width, DEFAULT_OFFSCREEN[0]), max(args.height, DEFAULT_OFFSCREEN[1]))
     # In a robot view the arm stands in that view's pose, as the real robot does to take it.
     arm_pose = args.view if args.view in views.ROBOT_VIEWS else "ready"
@@ -58,7 +60,25 @@ def _cmd_render(args: argparse.Namespace) -> int:
         image = renderer.render(args.view, args.width, args.height)
     out = write_png(args.out, image)
     print(out)
+    if args.camera_out:
+        from twin.scenes.render import camera_record
+
+        _write_json(args.camera_out, camera_record(scene, args.view, args.width, args.height))
+        print(args.camera_out)
     return 0
+
+
+def _write_json(path: str, record: dict) -> None:
+    from pathlib import Path
+
+    from twin.errors import OutputError
+
+    out = Path(path)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(record, indent=2) + "\n")
+    except OSError as exc:
+        raise OutputError(f"cannot write {out}: {exc.strerror or exc}") from None
 
 
 def _check_writable(path: str) -> None:
@@ -124,6 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--out", required=True, help="PNG file to write")
     render.add_argument("--seed", type=int, default=None,
                         help="jitter pieces within their squares with this seed")
+    render.add_argument("--camera-out", metavar="JSON", default=None,
+                        help="also write the view's intrinsics and extrinsics as JSON")
     _add_panda(render)
     render.set_defaults(func=_cmd_render)
 

@@ -113,3 +113,27 @@ def write_png(path: str | os.PathLike, rgb: np.ndarray) -> Path:
         raise OutputError(f"cannot write {out} (is the folder writable and the suffix .png?)")
     return out
 
+
+
+#: Version of the camera JSON written by :func:`camera_record` (``twin render --camera-out``).
+CAMERA_FORMAT = "chess-twin-camera/1"
+
+
+def camera_record(scene: TwinScene, view: str, width: int, height: int) -> dict:
+    """Return a view's camera as a JSON-serialisable dict.
+
+    Keys: ``format``, ``view``, ``width``, ``height``, ``fovy_deg``, ``K`` (3x3, OpenCV pixel
+    convention: the top-left pixel's centre at (0, 0)) and ``T_world_cam`` (4x4 pose of the
+    OpenCV optical frame, x right, y down, z forward, in the world frame: robot base at the
+    origin, z up).
+    """
+    intr = intrinsics(scene, view, width, height)
+    return {
+        "format": CAMERA_FORMAT,
+        "view": view,
+        "width": width,
+        "height": height,
+        "fovy_deg": intr.fovy_deg,
+        "K": intr.matrix().tolist(),
+        "T_world_cam": extrinsics(scene, view).tolist(),
+    }
