@@ -47,3 +47,8 @@ class InconsistentMarkersError(TwinError, RuntimeError):
 
 class BoardNotInViewError(TwinError, RuntimeError):
     """A camera view that does not contain the board (no marker seen, or board outside the image)."""
+
+
+class RecognitionInputError(TwinError, ValueError):
+    """Recognition input that cannot be read: an unparsable piece placement, or probability
+    arrays of the wrong shape or with values outside [0, 1]."""
