@@ -48,17 +48,81 @@ def _to_gray(image: np.ndarray) -> np.ndarray:
     raise ValueError(f"detect_markers expects HxW or HxWx3 image, got shape {img.shape}")
 
 
+def _edge_line(
+    img: np.ndarray,
+    p0: np.ndarray,
+    p1: np.ndarray,
+    centre: np.ndarray,
+    s: np.ndarray,
+    t: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """Locate one side's outer edge along profiles across it and fit a line, robustly.
+
+    Returns:
+        ``(point, direction)`` of the line, or None if too few profiles cross an edge.
+    """
+    d = (p1 - p0) / np.linalg.norm(p1 - p0)
+    n = np.array([d[1], -d[0]])
+    if np.dot(n, (p0 + p1) / 2 - centre) < 0:
+        n = -n  # outward normal: from the black border to the white surround
+    base = p0 + t[:, None] * (p1 - p0)
+    pts = (base[:, None, :] + s[None, :, None] * n).astype(np.float32)
+    profile = cv2.remap(
+        img, pts[..., 0], pts[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+    )
+    weight = np.clip(np.diff(profile, axis=1), 0.0, None)
+    # Keep only the lobe of the strongest rise (the marker's edge), not a weaker rise beside it
+    # (a shadow's edge across the quiet zone): the run of steps above a twentieth of the peak.
+    peak = np.argmax(weight, axis=1)
+    level = 0.05 * weight[np.arange(len(weight)), peak][:, None]
+    above = weight > level
+    idx = np.arange(weight.shape[1])[None, :]
+    left = np.where(~above & (idx < peak[:, None]), idx, -1).max(axis=1)
+    right = np.where(~above & (idx > peak[:, None]), idx, weight.shape[1]).min(axis=1)
+    weight = np.where((idx > left[:, None]) & (idx < right[:, None]), weight, 0.0)
+    total = weight.sum(axis=1)
+    ok = total > 0
+    if ok.sum() < 3:
+        return None
+    mids = (s[:-1] + s[1:]) / 2
+    offset = (weight[ok] * mids).sum(axis=1) / total[ok]
+    edge = base[ok] + offset[:, None] * n
+    # Drop profiles whose edge lies off the line (a shadow or a piece across the quiet zone, or
+    # a side whose initial corner was far off), then refit.
+    keep = np.ones(len(edge), dtype=bool)
+    for _ in range(2):
+        mean = edge[keep].mean(axis=0)
+        _, _, vt = np.linalg.svd(edge[keep] - mean)
+        normal = np.array([-vt[0][1], vt[0][0]])
+        r = np.abs((edge - mean) @ normal)
+        new = r <= max(0.25, 3.0 * 1.4826 * float(np.median(r[keep])))
+        if new.sum() < max(3, len(edge) // 3) or np.array_equal(new, keep):
+            break
+        keep = new
+    mean = edge[keep].mean(axis=0)
+    _, _, vt = np.linalg.svd(edge[keep] - mean)
+    return mean, vt[0]
+
+
 def refine_corners_edges(
-    gray: np.ndarray, corners_px: np.ndarray, window_cells: float = 0.6, samples: int = 24
+    gray: np.ndarray,
+    corners_px: np.ndarray,
+    window_cells: float = 0.6,
+    samples: int = 24,
+    iterations: int = 3,
+    max_move_cells: float = 1.0,
 ) -> np.ndarray:
     """Refine a marker's corners by fitting straight lines to its four outer edges.
 
     OpenCV's corner refinement works in a window of a fraction of a marker cell around each
     corner; on small markers (a few pixels per cell, as in the hover view) it leaves errors of
-    0.3 to 1.5 px, mostly outward, which bias the marker depth by centimetres. This step locates
-    the outer black-to-white edge along each side to sub-pixel precision (centroid of the
-    intensity gradient across the edge, ``samples`` profiles between 15 % and 85 % of the side),
-    fits a line to each side and intersects adjacent lines.
+    0.3 to 1.5 px, mostly outward, which bias the marker depth by centimetres; a shadow across
+    the quiet zone at a corner can pull its contour corner out by most of a cell. This step
+    locates the outer black-to-white edge along each side to sub-pixel precision (centroid of the
+    positive intensity gradient across the edge, ``samples`` profiles between 15 % and 85 % of
+    the side), fits a line to each side with outlier rejection and intersects adjacent lines;
+    it repeats from the refined corners (``iterations`` times at most) so that a far-off initial
+    corner is pulled in.
 
     Args:
         gray: The gray image (HxW).
@@ -66,54 +130,42 @@ def refine_corners_edges(
         window_cells: Half-width of each profile across the edge, in marker cells (below one,
             so that the inner bits do not enter the profile).
         samples: Profiles per side.
+        iterations: Largest number of refinement passes.
+        max_move_cells: Largest accepted move of a corner from its initial place, in cells.
 
     Returns:
         (4, 2) refined corners; the initial corners if the refinement is ill-conditioned or moves
-        a corner by more than half a cell.
+        a corner by more than ``max_move_cells``.
     """
-    c = np.asarray(corners_px, dtype=float).reshape(4, 2)
+    c0 = np.asarray(corners_px, dtype=float).reshape(4, 2)
     img = np.asarray(gray, dtype=np.float32)
-    centre = c.mean(axis=0)
-    cell = float(np.mean(np.linalg.norm(np.roll(c, -1, axis=0) - c, axis=1))) / MARKER_CELLS
+    cell = float(np.mean(np.linalg.norm(np.roll(c0, -1, axis=0) - c0, axis=1))) / MARKER_CELLS
     half = window_cells * cell
     s = np.arange(-half, half + 1e-9, 0.25)
     if len(s) < 4:
-        return c
-    mids = (s[:-1] + s[1:]) / 2
+        return c0
     t = np.linspace(0.15, 0.85, samples)
-    lines = []
-    for k in range(4):
-        p0, p1 = c[k], c[(k + 1) % 4]
-        d = (p1 - p0) / np.linalg.norm(p1 - p0)
-        n = np.array([d[1], -d[0]])
-        if np.dot(n, (p0 + p1) / 2 - centre) < 0:
-            n = -n  # outward normal: from the black border to the white surround
-        base = p0 + t[:, None] * (p1 - p0)
-        pts = (base[:, None, :] + s[None, :, None] * n).astype(np.float32)
-        profile = cv2.remap(
-            img, pts[..., 0], pts[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
-        )
-        weight = np.clip(np.diff(profile, axis=1), 0.0, None)
-        total = weight.sum(axis=1)
-        ok = total > 0
-        if ok.sum() < 3:
-            return c
-        offset = (weight[ok] * mids).sum(axis=1) / total[ok]
-        edge = base[ok] + offset[:, None] * n
-        mean = edge.mean(axis=0)
-        _, _, vt = np.linalg.svd(edge - mean)
-        lines.append((mean, vt[0]))
-    refined = np.empty((4, 2))
-    for k in range(4):
-        (m0, d0), (m1, d1) = lines[(k - 1) % 4], lines[k]
-        A = np.column_stack([d0, -d1])
-        if abs(np.linalg.det(A)) < 1e-3:
-            return c
-        a, _ = np.linalg.solve(A, m1 - m0)
-        refined[k] = m0 + a * d0
-    if np.max(np.linalg.norm(refined - c, axis=1)) > 0.5 * cell:
-        return c
-    return refined
+    c = c0
+    for _ in range(max(1, iterations)):
+        centre = c.mean(axis=0)
+        lines = [_edge_line(img, c[k], c[(k + 1) % 4], centre, s, t) for k in range(4)]
+        if any(line is None for line in lines):
+            return c0
+        refined = np.empty((4, 2))
+        for k in range(4):
+            (m0, d0), (m1, d1) = lines[(k - 1) % 4], lines[k]
+            A = np.column_stack([d0, -d1])
+            if abs(np.linalg.det(A)) < 1e-3:
+                return c0
+            a, _ = np.linalg.solve(A, m1 - m0)
+            refined[k] = m0 + a * d0
+        moved = float(np.max(np.linalg.norm(refined - c, axis=1)))
+        c = refined
+        if moved < 0.02:
+            break
+    if np.max(np.linalg.norm(c - c0, axis=1)) > max_move_cells * cell:
+        return c0
+    return c
 
 
 def detect_markers(image: np.ndarray, refine_edges: bool = True) -> dict[int, np.ndarray]:

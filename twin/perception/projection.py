@@ -5,7 +5,9 @@ Camera poses are 4x4 homogeneous transforms ``T_world_cam`` of the camera's Open
 the top-left pixel is (0, 0). Lens distortion is not modelled (MuJoCo renders an ideal pinhole).
 
 Localization (:mod:`twin.perception.localize`), synthetic labels and recognition crops all take
-their image geometry of the board from :func:`project_board`, so they cannot disagree.
+their image geometry of the board from :func:`project_board`, so they cannot disagree; code that
+works in a camera view (a fitted board seen from the ready or side views) calls
+:func:`board_geometry_in_view`, which wraps it with the in-view check.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import cv2
 import numpy as np
 
 from twin import board_geometry, config
+from twin.errors import BoardNotInViewError
 
 # MuJoCo cameras look along their -z axis with y up; OpenCV's optical frame looks along +z with
 # y down. The two share x, so the change of frame flips y and z.
@@ -292,3 +295,50 @@ def project_board(fit_or_pose, K: np.ndarray, T_world_cam: np.ndarray) -> BoardI
         markers_px=markers_px,
         all_in_front=front,
     )
+
+
+def board_geometry_in_view(
+    fit_or_pose,
+    K: np.ndarray | config.CameraIntrinsics,
+    T_world_cam: np.ndarray,
+    image_size: tuple[int, int] | None = None,
+    include_markers: bool = False,
+) -> BoardImageGeometry:
+    """Return the image-space board geometry of a (fitted) board in one camera view.
+
+    This is the entry point for everything downstream of localization: the board fitted from
+    the hover view is projected into the ready or side views, and recognition crops, top-view
+    warps and labels all take their square geometry from the result (through
+    :func:`project_board`), so there is one geometry everywhere.
+
+    Args:
+        fit_or_pose: A :class:`twin.perception.localize.BoardFit` or a
+            :class:`twin.config.BoardPose`.
+        K: 3x3 intrinsic matrix, or :class:`twin.config.CameraIntrinsics` (which also gives the
+            image size).
+        T_world_cam: 4x4 pose of the camera's optical frame in the world.
+        image_size: ``(width, height)`` of the image; with it (or with intrinsics), the playing
+            area must lie wholly inside the image.
+        include_markers: Also require the four markers inside the image.
+
+    Returns:
+        The board's image geometry.
+
+    Raises:
+        twin.errors.BoardNotInViewError: The image size is known and the board is (partly)
+            behind the camera or outside the image.
+    """
+    if isinstance(K, config.CameraIntrinsics):
+        if image_size is None:
+            image_size = (K.width, K.height)
+        K = K.matrix()
+    geometry = project_board(fit_or_pose, K, T_world_cam)
+    if image_size is not None and not geometry.inside_image(
+        int(image_size[0]), int(image_size[1]), include_markers=include_markers
+    ):
+        raise BoardNotInViewError(
+            "the board falls (partly) outside the image of this view"
+            if geometry.all_in_front
+            else "the board is (partly) behind the camera of this view"
+        )
+    return geometry

@@ -1,0 +1,166 @@
+"""``twin localize``: locate the board like the robot does and measure the error against the truth.
+
+Builds a scene with the board moved and turned at random (by the seed) from its default
+placement, puts the arm in the hover pose, takes K captures of the hover view, localizes the board
+from its ArUco markers and reports the fitted pose and the per-square position error against the
+board pose in the simulator. MuJoCo and the scene are imported inside the command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+from twin.errors import TwinError
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
+    return value
+
+
+def parse_hand_eye_error(text: str) -> tuple[float, float]:
+    """Parse ``MM,DEG`` (translation in mm, rotation in degrees, both >= 0).
+
+    Raises:
+        argparse.ArgumentTypeError: For anything else (the command line prints it on one line).
+    """
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected MM,DEG (e.g. 2,0.5), got {text!r}")
+    try:
+        mm, deg = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected MM,DEG (e.g. 2,0.5), got {text!r}") from None
+    if not (math.isfinite(mm) and math.isfinite(deg)) or mm < 0 or deg < 0:
+        raise argparse.ArgumentTypeError(f"MM and DEG must be finite and >= 0, got {text!r}")
+    return mm, deg
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``localize`` subcommand."""
+    p = subparsers.add_parser(
+        "localize",
+        help="localize the board from the hover view's ArUco markers; error against the truth",
+        description="Build a scene with the board placed at random (by --seed) near its default "
+        "placement, take K captures of the hover view, fit the board to its ArUco markers and "
+        "report the fitted pose and the per-square error against the simulator.",
+    )
+    p.add_argument("--fen", default="startpos", help="a FEN, or 'startpos'")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the board placement, the pieces' jitter and the noise (default 0)")
+    p.add_argument("--captures", type=_positive_int, default=5, metavar="K",
+                   help="captures to average (default 5, as the robot)")
+    p.add_argument("--noise", type=_non_negative_float, default=0.0, metavar="SIGMA_PX",
+                   help="extra Gaussian noise on the detected marker corners, pixels (default 0)")
+    p.add_argument("--hand-eye-error", type=parse_hand_eye_error, default=(0.0, 0.0),
+                   metavar="MM,DEG",
+                   help="hand-eye calibration error: translation (mm) and rotation (deg), in "
+                   "random directions drawn from the seed (default 0,0)")
+    p.add_argument("--sensor-noise", type=_non_negative_float, default=None, metavar="LEVELS",
+                   help="Gaussian sensor noise of each capture, 8-bit gray levels (default 2)")
+    p.add_argument("--width", type=_positive_int, default=None,
+                   help="capture width in pixels (default 1920, the ZED2's HD1080)")
+    p.add_argument("--height", type=_positive_int, default=None,
+                   help="capture height in pixels (default 1080)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--panda", metavar="DIR", default=None,
+                   help="a Menagerie franka_emika_panda folder (default: cache / registry)")
+    p.set_defaults(func=_cmd_localize)
+
+
+def _cmd_localize(args: argparse.Namespace) -> int:
+    import time
+
+    from twin.perception import pipeline
+    from twin.scenes.placement import parse_fen
+
+    parse_fen(args.fen)  # fail on a bad FEN before the expensive work
+    if (args.width is None) != (args.height is None):
+        raise TwinError("give both --width and --height, or neither")
+    defaults = pipeline.CameraSettings()
+    width = args.width if args.width is not None else defaults.width
+    height = args.height if args.height is not None else defaults.height
+    if width < 64 or height < 64:
+        raise TwinError(f"capture size {width}x{height} is too small (at least 64x64)")
+    camera = pipeline.CameraSettings(
+        width=width,
+        height=height,
+        sensor_noise=defaults.sensor_noise if args.sensor_noise is None else args.sensor_noise,
+    )
+    place_rng, noise_rng, hand_eye_rng = pipeline.seed_streams(args.seed)
+    board_pose = pipeline.randomized_board_pose(place_rng)
+    mm, deg = args.hand_eye_error
+    hand_eye = pipeline.HandEyeError.random(mm, deg, hand_eye_rng)
+
+    t0 = time.perf_counter()
+    scene = pipeline.build_localization_scene(
+        args.fen, board_pose=board_pose, seed=args.seed, camera=camera, panda_path=args.panda
+    )
+    t1 = time.perf_counter()
+    result = pipeline.localize_in_scene(
+        scene,
+        captures=args.captures,
+        camera=camera,
+        hand_eye=hand_eye,
+        corner_noise_px=args.noise,
+        rng=noise_rng,
+    )
+    report = {
+        "fen": scene.board.fen(),
+        "seed": args.seed,
+        **result.to_dict(),
+    }
+    report["timings_s"] = {"build": t1 - t0, **report["timings_s"]}
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(format_report(report))
+    return 0
+
+
+def format_report(report: dict) -> str:
+    """Return the human-readable form of a ``twin localize`` report."""
+
+    def pose_line(name: str, pose: dict) -> str:
+        return (f"{name:13s} x {pose['x_mm']:+8.2f} mm  y {pose['y_mm']:8.2f} mm  "
+                f"yaw {pose['yaw_deg']:+7.3f} deg  z {pose['z_mm']:6.2f} mm")
+
+    err = report["square_error"]
+    pe = report["pose_error"]
+    he = report["hand_eye_error"]
+    seen = sorted({m for ids in report["markers_seen"] for m in ids})
+    w, h = report["image_size"]
+    t = report["timings_s"]
+    lines = [
+        f"board localized from {report['captures']} captures of the {report['view']} view "
+        f"({w}x{h}, exposure {report['exposure']:.2f}); markers {' '.join(map(str, seen))}",
+        pose_line("fitted pose", report["fitted_pose"]) + f"  (fit rms {report['fit_rms_mm']:.2f} mm)",
+        pose_line("true pose", report["true_pose"]),
+        f"{'pose error':13s} dx {pe['dx_mm']:+.2f} mm  dy {pe['dy_mm']:+.2f} mm  "
+        f"dz {pe['dz_mm']:+.2f} mm  dyaw {pe['dyaw_deg']:+.3f} deg",
+        f"{'square error':13s} mean {err['mean_mm']:.2f} mm  max {err['max_mm']:.2f} mm  "
+        f"(xy mean {err['xy_mean_mm']:.2f}, max {err['xy_max_mm']:.2f} mm; z {err['z_mm']:+.2f} mm)",
+    ]
+    if he["translation_mm"] > 0 or he["rotation_deg"] > 0 or report["corner_noise_px"] > 0:
+        lines.append(f"{'injected':13s} hand-eye {he['translation_mm']:.2f} mm, "
+                     f"{he['rotation_deg']:.3f} deg; corner noise {report['corner_noise_px']:.2f} px")
+    lines.append(f"{'time':13s} build {t['build']:.1f} s  render {t['render']:.1f} s  "
+                 f"localize {t['localize']:.2f} s")
+    return "\n".join(lines)
