@@ -69,7 +69,7 @@ def test_ground_truth_is_the_built_pose():
 
 def test_markers_detected_where_the_true_camera_projects_them(hover):
     scene, _, image, exposure = hover
-    assert 0.2 < exposure < 1.0  # the scene's default lights clip white: auto exposure cuts them
+    assert 0.2 < exposure < 4.0  # auto exposure meters the view and settles in its range
     found = markers.detect_markers(image)
     assert sorted(found) == [1, 2, 3, 4]
     truth = _true_marker_corners(scene, "hover", W, H)

@@ -99,6 +99,9 @@ CAPTURE_BOX_SIZE = (0.16, 0.20, 0.05)  # m, outer (x, y, height)
 RESERVE_CENTRE = (-0.34, 0.30)  # m, world (x, y): spare pieces for promotions, left of the board
 # Hover view: the camera this high above the board centre, looking straight down (whole board).
 HOVER_CAMERA_HEIGHT = 0.60  # m above the board surface
+# ... and shifted this far along +x (image right): the gripper's finger shows at the right edge
+# of the hand camera's image, so the board is kept towards the left, clear of it.
+HOVER_CAMERA_SHIFT_X = 0.05  # m
 # Ready view: the camera low, on the robot's side of the board, looking at the board centre.
 READY_CAMERA_POSITION = (0.0, 0.12, 0.50)  # m, world
 READY_CAMERA_TARGET = (0.0, 0.42, 0.0)  # m, world (a little beyond the board centre)

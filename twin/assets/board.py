@@ -15,8 +15,10 @@ import numpy as np
 
 from twin import board_geometry, config
 
-#: Texture pixels per metre of board (2048 px over 480 mm: a marker cell is about 18 px).
-DEFAULT_PX_PER_M = 2048 / config.BOARD_SIZE
+#: Texture pixels per metre of board: 1920 px over 480 mm, so that every edge of the board, its
+#: squares (200 px) and its markers (100 px) falls exactly on a texel edge. A marker drawn a
+#: fraction of a texel too large looks closer to the camera and lifts the localized board.
+DEFAULT_PX_PER_M = 4000.0
 
 
 @dataclass(frozen=True)

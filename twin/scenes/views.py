@@ -40,7 +40,8 @@ def look_at(position: np.ndarray, target: np.ndarray, up: np.ndarray = np.array(
 def view_target(view: str, pose: config.BoardPose = config.BoardPose()) -> np.ndarray:
     """Return the 4x4 world pose of the (MuJoCo) camera frame for a robot view.
 
-    ``hover``: above the board centre, looking straight down, image up towards rank 8.
+    ``hover``: above the board centre (shifted along x, away from the finger in the image),
+    looking straight down, image up towards rank 8.
     ``ready``: low, on the robot's side of the board, looking at the board.
     ``side_left`` / ``side_right``: the ready view moved along x, for re-capture.
 
@@ -48,7 +49,8 @@ def view_target(view: str, pose: config.BoardPose = config.BoardPose()) -> np.nd
         UnknownViewError: For a name that is not a robot view.
     """
     if view == "hover":
-        position = np.array([pose.x, pose.y, pose.z + config.HOVER_CAMERA_HEIGHT])
+        position = np.array([pose.x + config.HOVER_CAMERA_SHIFT_X, pose.y,
+                             pose.z + config.HOVER_CAMERA_HEIGHT])
         return pose_matrix(position, look_at(position, position - [0, 0, 1.0]))
     ready = np.array(config.READY_CAMERA_POSITION)
     target = np.array(config.READY_CAMERA_TARGET)
