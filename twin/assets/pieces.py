@@ -38,7 +38,7 @@ from twin.config import GRIPPER_OPEN_WIDTH, PIECE_DIMENSIONS
 # Tessellation
 # --------------------------------------------------------------------------------------------
 #: Sections of every revolved profile (a multiple of 4, so the x and y extents equal the diameter).
-REVOLVE_SECTIONS = 48
+REVOLVE_SECTIONS = 32
 #: Points on a quarter of an ellipse / circle in a profile.
 ARC_POINTS = 6
 #: Points on a full ball's half profile (bottom join to top).
