@@ -4,6 +4,11 @@ Read :func:`build_spec` top to bottom: options and rendering settings, the room 
 board with its printed texture, the capture box, the pieces of the position (free bodies), the
 reserve pieces, lights, the Panda with its printed fingers and hand camera, and the named fixed
 cameras. :class:`TwinScene` holds the compiled model and data with the names a caller needs.
+
+A *piece pool* scene (``SceneConfig(pool=True)``) holds, instead of one position's pieces, spare
+pieces of every type parked under the table; :func:`pose_pool` puts them on the board for any
+position by setting their free joints, so that one compiled scene renders many positions
+(synthetic data) without a rebuild.
 """
 
 from __future__ import annotations
@@ -12,6 +17,7 @@ import io
 import math
 import os
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,7 +29,7 @@ from twin import config
 from twin.assets import board as board_asset
 from twin.assets import gripper
 from twin.assets import pieces as piece_assets
-from twin.errors import OutputError
+from twin.errors import InvalidFenError, OutputError
 from twin.scenes import placement as placement_mod
 from twin.scenes import robot, views
 from twin.scenes.placement import Placement
@@ -38,6 +44,17 @@ DEFAULT_OFFSCREEN = (config.CAMERA_WIDTH, config.CAMERA_HEIGHT)
 COLLISION_GROUP = 3
 #: Board wood colour of its sides (RGBA).
 BOARD_SIDE_RGBA = (0.38, 0.24, 0.14, 1.0)
+#: Geom group of the pieces' visual geoms.
+PIECE_GROUP = 2
+#: Pieces of each type per colour in a piece pool: enough for every position without a third
+#: queen or a fourth rook, knight or bishop of one colour.
+POOL_COUNTS = {chess.PAWN: 8, chess.KNIGHT: 3, chess.BISHOP: 3, chess.ROOK: 3, chess.QUEEN: 2,
+               chess.KING: 1}
+#: Geom group of a parked pool piece's visual geom: hidden, so that it costs nothing to draw.
+PARKED_GROUP = 4
+#: Where pool pieces are parked: a grid under the table, just above the floor (world, m).
+POOL_PARK_Z = -0.70
+POOL_PARK_SPACING = 0.06
 
 
 @dataclass
@@ -56,6 +73,8 @@ class SceneConfig:
         panda_path: A Panda model directory given by the user.
         offscreen: Largest (width, height) the scene will render.
         reserve: Whether to put spare pieces for promotions beside the board.
+        pool: Build a piece pool (:data:`POOL_COUNTS` per colour, parked under the table)
+            instead of the position's pieces; the position is then posed with :func:`pose_pool`.
     """
 
     fen: str = chess.STARTING_FEN
@@ -69,6 +88,7 @@ class SceneConfig:
     panda_path: str | os.PathLike | None = None
     offscreen: tuple[int, int] = DEFAULT_OFFSCREEN
     reserve: bool = True
+    pool: bool = False
 
 
 @dataclass
@@ -80,7 +100,8 @@ class TwinScene:
         model: The compiled model.
         data: Its data, at the initial state.
         board: The position on the board.
-        placements: Every piece put in the scene (board pieces, then reserve pieces).
+        placements: Every piece put in the scene (board pieces, then reserve pieces); in a pool
+            scene, the pool pieces on the board (parked ones are not listed), then the reserve.
         config: The configuration it was built from.
     """
 
@@ -129,8 +150,8 @@ def _add_options(spec: mujoco.MjSpec, cfg: SceneConfig) -> None:
     spec.visual.global_.offwidth = int(cfg.offscreen[0])
     spec.visual.global_.offheight = int(cfg.offscreen[1])
     spec.visual.quality.shadowsize = 2048  # 4096 doubles the cost of a software-rendered frame
-    spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
-    spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
+    spec.visual.headlight.ambient = [0.15, 0.15, 0.15]
+    spec.visual.headlight.diffuse = [0.15, 0.15, 0.15]
     spec.visual.headlight.specular = [0.05, 0.05, 0.05]
     spec.stat.center = [0.0, 0.35, 0.2]
     spec.stat.extent = 1.0
@@ -145,7 +166,7 @@ def _add_room_and_table(spec: mujoco.MjSpec) -> None:
                      rgb2=[0.38, 0.38, 0.40], width=512, height=512)
     floor = spec.add_material(name="floor", texrepeat=[8, 8])  # no reflectance: an extra pass
     floor.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "floor"
-    spec.add_material(name="table", rgba=[0.80, 0.80, 0.78, 1.0], specular=0.1, shininess=0.1)
+    spec.add_material(name="table", rgba=[0.62, 0.60, 0.56, 1.0], specular=0.1, shininess=0.1)
     world = spec.worldbody
     table_height = 0.75
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[4, 4, 0.1],
@@ -213,7 +234,7 @@ def _add_piece(spec: mujoco.MjSpec, place: Placement, z: float) -> None:
     material = f"piece_{chess.COLOR_NAMES[place.piece.color]}"
     body.add_geom(name=f"{piece_body_name(place.name)}_visual", type=mujoco.mjtGeom.mjGEOM_MESH,
                   meshname=chess.piece_name(place.piece.piece_type), material=material,
-                  contype=0, conaffinity=0, group=2, density=0.0)
+                  contype=0, conaffinity=0, group=PIECE_GROUP, density=0.0)
     kinds = {
         "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
         "box": mujoco.mjtGeom.mjGEOM_BOX,
@@ -227,14 +248,29 @@ def _add_piece(spec: mujoco.MjSpec, place: Placement, z: float) -> None:
                       friction=[config.PIECE_FRICTION, 0.005, 0.0001], rgba=[0.8, 0.2, 0.2, 0.5])
 
 
+def pool_parking() -> list[Placement]:
+    """Return the pool's pieces at their parking places: rows under the table, White first."""
+    pieces = [chess.Piece(piece_type, color) for color in (chess.WHITE, chess.BLACK)
+              for piece_type, count in POOL_COUNTS.items() for _ in range(count)]
+    per_row = int(config.TABLE_SIZE[0] / POOL_PARK_SPACING) - 2
+    parked, index = [], {}
+    for k, piece in enumerate(pieces):
+        i = index[piece.symbol()] = index.get(piece.symbol(), -1) + 1
+        row, col = divmod(k, per_row)
+        xy = ((col - (per_row - 1) / 2) * POOL_PARK_SPACING,
+              config.TABLE_CENTRE_Y + (row - 0.5) * POOL_PARK_SPACING)
+        parked.append(Placement(f"pool_{piece.symbol()}{i}", piece, None, xy, 0.0))
+    return parked
+
+
 def _add_lights(spec: mujoco.MjSpec, pose: config.BoardPose) -> None:
     world = spec.worldbody
     world.add_light(name="key", pos=[0.5, -0.2, 1.6], dir=[-0.3, 0.55, -1.0], castshadow=True,
-                    diffuse=[0.55, 0.55, 0.52], specular=[0.2, 0.2, 0.2], cutoff=60, exponent=2)
+                    diffuse=[0.40, 0.40, 0.38], specular=[0.2, 0.2, 0.2], cutoff=60, exponent=2)
     world.add_light(name="fill", pos=[-0.8, 1.2, 1.4], dir=[0.5, -0.6, -1.0], castshadow=False,
-                    diffuse=[0.3, 0.3, 0.33], specular=[0.05, 0.05, 0.05])
+                    diffuse=[0.18, 0.18, 0.20], specular=[0.05, 0.05, 0.05])
     world.add_light(name="ceiling", pos=[pose.x, pose.y, 2.2], dir=[0, 0, -1], castshadow=False,
-                    diffuse=[0.25, 0.25, 0.25], specular=[0.0, 0.0, 0.0])
+                    diffuse=[0.15, 0.15, 0.15], specular=[0.0, 0.0, 0.0])
 
 
 def _arm_qpos(cfg: SceneConfig) -> np.ndarray:
@@ -290,8 +326,12 @@ def build_spec(cfg: SceneConfig) -> tuple[mujoco.MjSpec, chess.Board, list[Place
     _add_board(spec, cfg.board_pose)
     _add_capture_box(spec)
     _add_piece_assets(spec)
-    for place in placements:
-        _add_piece(spec, place, cfg.board_pose.z)
+    if cfg.pool:
+        for place in pool_parking():
+            _add_piece(spec, place, POOL_PARK_Z)
+    else:
+        for place in placements:
+            _add_piece(spec, place, cfg.board_pose.z)
     if cfg.reserve:
         reserve = placement_mod.reserve_placements()
         for place in reserve:
@@ -303,14 +343,19 @@ def build_spec(cfg: SceneConfig) -> tuple[mujoco.MjSpec, chess.Board, list[Place
     return spec, position, placements
 
 
-def build_scene(cfg: SceneConfig | None = None, **kwargs) -> TwinScene:
+def build_scene(cfg: SceneConfig | None = None, *,
+                extend: Callable[[mujoco.MjSpec], None] | None = None, **kwargs) -> TwinScene:
     """Build and compile a scene, with the arm in ``cfg.arm_pose`` and the gripper open.
 
     Args:
         cfg: The configuration; keyword arguments build one (``build_scene(fen=...)``).
+        extend: Called with the spec before it is compiled, to add things of the caller's own
+            (e.g. the props of the synthetic data generator).
     """
     cfg = cfg or SceneConfig(**kwargs)
     spec, position, placements = build_spec(cfg)
+    if extend is not None:
+        extend(spec)
     model = spec.compile()
     data = mujoco.MjData(model)
     for name, q in zip(robot.ARM_JOINTS, _arm_qpos(cfg)):
@@ -322,7 +367,78 @@ def build_scene(cfg: SceneConfig | None = None, **kwargs) -> TwinScene:
     data.actuator(PANDA_PREFIX + robot.GRIPPER_ACTUATOR).ctrl[0] = \
         gripper.ctrl_for_gap(config.GRIPPER_OPEN_WIDTH)
     mujoco.mj_forward(model, data)
-    return TwinScene(spec, model, data, position, placements, cfg)
+    scene = TwinScene(spec, model, data, position, placements, cfg)
+    if cfg.pool:
+        reserve = [p for p in placements if p.square is None]
+        pose_pool(scene, position, [p for p in placements if p.square is not None], cfg.board_pose)
+        scene.placements += reserve
+    return scene
+
+
+def pose_pool(scene: TwinScene, position: chess.Board | str,
+              placements: list[Placement] | None = None,
+              pose: config.BoardPose | None = None) -> list[Placement]:
+    """Put a pool scene's pieces on the board for a position and park the others.
+
+    Sets the pool pieces' free joints (and hides the parked ones' visual geoms in
+    :data:`PARKED_GROUP`), then runs ``mj_forward``: the scene is ready to render, no physics
+    step needed. Updates ``scene.board`` and ``scene.placements``.
+
+    Args:
+        scene: A scene built with ``SceneConfig(pool=True)``.
+        position: The position (a board, a FEN or ``"startpos"``).
+        placements: Where its pieces stand, from :func:`twin.scenes.placement.place_pieces`
+            (with the caller's offsets and yaws); default: every piece on its square centre.
+        pose: The board pose the placements were computed for (default: the scene's).
+
+    Returns:
+        The pieces on the board, named after their pool bodies (``"pool_N1"``), with squares.
+
+    Raises:
+        InvalidFenError: For a FEN python-chess rejects, or a position with more pieces of a
+            type than the pool holds.
+        ValueError: For a scene that is not a pool scene.
+    """
+    if not scene.config.pool:
+        raise ValueError("pose_pool needs a scene built with SceneConfig(pool=True)")
+    board = placement_mod.parse_fen(position) if isinstance(position, str) else position
+    pose = pose or scene.config.board_pose
+    if placements is None:
+        placements = placement_mod.place_pieces(board, pose)
+    free: dict[str, list[Placement]] = {}
+    for place in pool_parking():
+        free.setdefault(place.piece.symbol(), []).append(place)
+    model, data = scene.model, scene.data
+    posed = []
+    for place in placements:
+        spares = free.get(place.piece.symbol(), [])
+        if not spares:
+            count = sum(p.piece == place.piece for p in placements)
+            raise InvalidFenError(
+                f"the position has {count} {chess.COLOR_NAMES[place.piece.color]} "
+                f"{chess.piece_name(place.piece.piece_type)}s; the piece pool holds "
+                f"{POOL_COUNTS[place.piece.piece_type]}")
+        body = spares.pop(0)
+        _set_pool_piece(model, data, body.name, (*place.xy, pose.z), place.yaw, PIECE_GROUP)
+        posed.append(Placement(body.name, place.piece, place.square, place.xy, place.yaw,
+                               place.offset))
+    for spares in free.values():
+        for body in spares:
+            _set_pool_piece(model, data, body.name, (*body.xy, POOL_PARK_Z), 0.0, PARKED_GROUP)
+    mujoco.mj_forward(model, data)
+    scene.board = board
+    scene.placements = posed
+    return posed
+
+
+def _set_pool_piece(model: mujoco.MjModel, data: mujoco.MjData, name: str,
+                    xyz: tuple[float, float, float], yaw: float, group: int) -> None:
+    body = piece_body_name(name)
+    joint = data.joint(f"{body}_free")
+    joint.qpos[:3] = xyz
+    joint.qpos[3:] = _quat_z(yaw)
+    joint.qvel[:] = 0.0
+    model.geom(f"{body}_visual").group[0] = group
 
 
 def export_scene(scene: TwinScene, out_dir: str | os.PathLike) -> Path:

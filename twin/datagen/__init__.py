@@ -1,0 +1,25 @@
+"""Synthetic data for the recognition classifiers: the twin's replacement of the paper's Isaac Sim.
+
+A data set is a folder with a ``manifest.json`` and HDF5 shards of labelled images of chess
+positions, rendered headless from a piece-pool scene (:func:`twin.scenes.builder.pose_pool`)
+with every scene and sensor parameter randomized per image and recorded in the labels.
+
+Modules, in the order a sample is made:
+
+* :mod:`~twin.datagen.positions`: the positions (from PGN files, or seeded self-play) and splits;
+* :mod:`~twin.datagen.randomize`: the per-image parameters, drawn from a seed (no MuJoCo);
+* :mod:`~twin.datagen.props`: what the generator adds to the scene (table and wall materials,
+  distractor objects);
+* :mod:`~twin.datagen.camera`: the arm configuration that puts the hand camera at a jittered view;
+* :mod:`~twin.datagen.apply`: the parameters written into the compiled model;
+* :mod:`~twin.datagen.frames`: one RGB and one segmentation render per image;
+* :mod:`~twin.datagen.visibility`: how much of each piece is hidden;
+* :mod:`~twin.datagen.sensor`: exposure, blur, noise and JPEG compression;
+* :mod:`~twin.datagen.sample`: all of the above for one index;
+* :mod:`~twin.datagen.shards` / :mod:`~twin.datagen.manifest`: storage;
+* :mod:`~twin.datagen.run`: worker processes, resume, progress;
+* :mod:`~twin.datagen.reader`: streaming access, crops cut on read;
+* :mod:`~twin.datagen.stats`, :mod:`~twin.datagen.preview`, :mod:`~twin.datagen.export`: tools.
+
+The layout of a data set is described in ``docs/datagen.md``.
+"""

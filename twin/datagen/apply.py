@@ -1,0 +1,151 @@
+"""Writes one image's parameters into the compiled pool scene: no rebuild, no physics step.
+
+:class:`Stage` moves the board body, poses the piece pool, sets the lights, the ambient light,
+the materials, the distractors and the arm (hence the hand camera), then runs ``mj_forward``.
+Every field it touches is set for every image, from the parameters alone, so an image does not
+depend on the ones rendered before it in the same process.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import chess
+import mujoco
+import numpy as np
+
+from twin.datagen import props
+from twin.datagen.camera import CameraRig
+from twin.datagen.randomize import DISTRACTOR_KINDS, LIGHTS, SampleParams
+from twin.scenes import placement as placement_mod
+from twin.scenes.builder import PARKED_GROUP, PANDA_PREFIX, TwinScene, pose_pool
+from twin.scenes.placement import Placement
+
+
+def _quat_z(yaw: float) -> np.ndarray:
+    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, a, b)
+    return out
+
+
+#: Turns a capsule (axis along z) to lie along x on the table.
+_LIE_DOWN = np.array([math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0])
+
+
+@dataclass
+class Staged:
+    """What :meth:`Stage.apply` set up.
+
+    Attributes:
+        placements: The pieces on the board (pool body names, squares, poses).
+        arm_qpos: The 7 arm joint angles first set (the hand camera's pose follows from them).
+    """
+
+    placements: list[Placement]
+    arm_qpos: np.ndarray
+
+
+class Stage:
+    """Applies :class:`~twin.datagen.randomize.SampleParams` to a pool scene with the props.
+
+    Args:
+        scene: A scene built with ``SceneConfig(pool=True)`` and ``extend=props.add_props``.
+    """
+
+    def __init__(self, scene: TwinScene):
+        self.scene = scene
+        m = scene.model
+        self.rig = CameraRig(scene)
+        self._board = m.body("board").id
+        self._lights = {name: m.light(name).id for name in LIGHTS}
+        self._mats = {name: m.mat(name).id for name in ("board", "piece_white", "piece_black")}
+        self._table = m.geom("table").id
+        self._wall = m.geom("dg_wall").id
+        self._distractors = [(m.body(props.distractor_name(i)).id, m.geom(props.distractor_name(i)).id)
+                             for i in range(len(DISTRACTOR_KINDS))]
+
+    def _set_material(self, mat_id: int, rgba, specular: float, shininess: float) -> None:
+        m = self.scene.model
+        m.mat_rgba[mat_id] = rgba
+        m.mat_specular[mat_id] = specular
+        m.mat_shininess[mat_id] = shininess
+
+    def _apply_lights(self, params: SampleParams) -> None:
+        m = self.scene.model
+        for light in params.lights:
+            i = self._lights[light.name]
+            m.light_active[i] = light.active
+            m.light_type[i] = (mujoco.mjtLightType.mjLIGHT_DIRECTIONAL if light.directional
+                               else mujoco.mjtLightType.mjLIGHT_SPOT)
+            m.light_pos[i] = light.pos
+            m.light_dir[i] = light.dir
+            m.light_diffuse[i] = light.diffuse
+            m.light_specular[i] = light.specular
+            m.light_castshadow[i] = light.castshadow
+            m.light_cutoff[i] = light.cutoff_deg
+            m.light_exponent[i] = light.exponent
+        m.vis.headlight.ambient[:] = params.ambient
+        m.vis.headlight.diffuse[:] = 0.5 * params.ambient
+        m.vis.headlight.specular[:] = 0.0
+
+    def _apply_materials(self, params: SampleParams) -> None:
+        m = self.scene.model
+        for name, mat_id in self._mats.items():
+            mat = params.materials[name]
+            self._set_material(mat_id, mat.rgba, mat.specular, mat.shininess)
+        for geom, mat, name_of in ((self._table, params.materials["table"], props.table_material),
+                                   (self._wall, params.materials["wall"], props.wall_material)):
+            mat_id = m.mat(name_of(mat.look)).id
+            m.geom_matid[geom] = mat_id
+            self._set_material(mat_id, mat.rgba, mat.specular, mat.shininess)
+
+    def _apply_distractors(self, params: SampleParams) -> None:
+        m = self.scene.model
+        for slot, ((body, geom), d) in enumerate(zip(self._distractors, params.distractors)):
+            if not d.active:
+                m.body_pos[body] = props.distractor_parking(slot)
+                m.geom_group[geom] = PARKED_GROUP
+                continue
+            quat = _quat_z(d.yaw)
+            if d.kind == "capsule":
+                quat = _quat_mul(quat, _LIE_DOWN)
+            m.body_pos[body] = d.pos
+            m.body_quat[body] = quat
+            m.geom_size[geom] = d.size
+            m.geom_rgba[geom] = d.rgba
+            m.geom_group[geom] = props.ACTIVE_GROUP
+
+    def apply(self, params: SampleParams, board: chess.Board) -> Staged:
+        """Set the scene up for one image and run ``mj_forward``.
+
+        Raises:
+            twin.errors.InvalidFenError: If the pool cannot set up the position.
+        """
+        m = self.scene.model
+        pose = params.pose()
+        m.body_pos[self._board, :2] = pose.x, pose.y
+        m.body_quat[self._board] = _quat_z(pose.yaw)
+        offsets = {chess.parse_square(sq): tuple(v) for sq, v in params.offsets.items()}
+        yaws = {chess.parse_square(sq): v for sq, v in params.yaws.items()}
+        placements = placement_mod.place_pieces(board, pose, offsets=offsets, yaws=yaws)
+        posed = pose_pool(self.scene, board, placements, pose)
+        self._apply_lights(params)
+        self._apply_materials(params)
+        self._apply_distractors(params)
+        return Staged(posed, self.move_camera(params))
+
+    def move_camera(self, params: SampleParams) -> np.ndarray:
+        """Move the arm for the parameters' camera request, run ``mj_forward``; return the arm."""
+        arm = self.rig.solve(params.camera)
+        mujoco.mj_forward(self.scene.model, self.scene.data)
+        return arm
+
+    def joint_positions(self) -> np.ndarray:
+        """Return the 7 arm and 2 finger joint positions of the current state."""
+        names = [f"joint{i}" for i in range(1, 8)] + ["finger_joint1", "finger_joint2"]
+        return np.array([self.scene.data.joint(PANDA_PREFIX + n).qpos[0] for n in names])

@@ -1,0 +1,109 @@
+"""``manifest.json``: what a data set is, which positions it shows, which shards make it up.
+
+The manifest is written (atomically) before the first image is rendered, so that a killed run
+can be resumed with exactly its positions and settings, and rewritten when the data set is
+complete. Keys:
+
+* ``format``, ``format_version``: :data:`twin.datagen.settings.FORMAT` and its version;
+* ``config``: the :class:`~twin.datagen.settings.GenerationConfig`;
+* ``positions``: ``[fen, split]`` per sample index;
+* ``splits``: sample count per split;
+* ``shards``: ``{"file", "start", "stop"}`` per shard, in index order;
+* ``complete``: whether every shard has been written;
+* ``runs``: per generation run, the images made, the workers, the seconds, the machine.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from twin.datagen.errors import DatasetError
+from twin.datagen.positions import SPLITS, Position
+from twin.datagen.settings import FORMAT, FORMAT_VERSION, GenerationConfig
+from twin.datagen.shards import shard_name
+
+#: File name of the manifest in a data set folder.
+MANIFEST = "manifest.json"
+
+
+@dataclass
+class Manifest:
+    """The manifest of a data set.
+
+    Attributes:
+        config: The generation settings.
+        positions: The position and split of each sample index.
+        complete: Whether every shard exists.
+        runs: One record per generation run.
+    """
+
+    config: GenerationConfig
+    positions: list[Position]
+    complete: bool = False
+    runs: list[dict] = field(default_factory=list)
+
+    def shards(self) -> list[dict]:
+        """Return ``{"file", "start", "stop"}`` of every shard."""
+        return [{"file": shard_name(k), "start": a, "stop": b}
+                for k, (a, b) in enumerate(self.config.shard_ranges())]
+
+    def split_counts(self) -> dict[str, int]:
+        """Return the number of samples per split."""
+        return {s: sum(p.split == s for p in self.positions) for s in SPLITS}
+
+    def to_json(self) -> str:
+        """Return the manifest as JSON text."""
+        return json.dumps({
+            "format": FORMAT, "format_version": FORMAT_VERSION,
+            "config": self.config.to_dict(),
+            "splits": self.split_counts(),
+            "shards": self.shards(),
+            "complete": self.complete,
+            "runs": self.runs,
+            "positions": [[p.fen, p.split] for p in self.positions],
+        }, indent=1)
+
+    def write(self, folder: str | os.PathLike) -> Path:
+        """Write ``manifest.json`` atomically (temporary file, fsync, rename)."""
+        folder = Path(folder)
+        tmp = folder / f".{MANIFEST}.tmp-{os.getpid()}"
+        try:
+            with open(tmp, "w") as f:
+                f.write(self.to_json())
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, folder / MANIFEST)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+        return folder / MANIFEST
+
+
+def read_manifest(folder: str | os.PathLike) -> Manifest:
+    """Read a data set's manifest.
+
+    Raises:
+        DatasetError: If there is none, or it is not a manifest of this format.
+    """
+    path = Path(folder) / MANIFEST
+    try:
+        values = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise DatasetError(f"{folder} is not a data set: it has no {MANIFEST}") from None
+    except (OSError, ValueError) as exc:
+        raise DatasetError(f"cannot read {path}: {exc}") from None
+    if not isinstance(values, dict) or values.get("format") != FORMAT:
+        raise DatasetError(f"{path} is not a {FORMAT} manifest")
+    if int(values.get("format_version", -1)) > FORMAT_VERSION:
+        raise DatasetError(f"{path} has a newer format ({values['format_version']}) than this "
+                           f"twin reads ({FORMAT_VERSION})")
+    try:
+        return Manifest(config=GenerationConfig.from_dict(values["config"]),
+                        positions=[Position(fen, split) for fen, split in values["positions"]],
+                        complete=bool(values.get("complete", False)),
+                        runs=list(values.get("runs", [])))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise DatasetError(f"{path} is damaged: {exc}") from None

@@ -1,0 +1,121 @@
+"""What the generator adds to the scene: table and wall looks, a back wall, distractor objects.
+
+:func:`add_props` is passed to :func:`twin.scenes.builder.build_scene` as ``extend``. It adds
+one material per table look and per wall look (procedural textures, fixed seed), a wall behind
+the table, and one body per distractor slot (:data:`twin.datagen.randomize.DISTRACTOR_KINDS`),
+parked under the table. Nothing here changes per image: :mod:`twin.datagen.apply` switches
+materials, moves distractors and tints colours on the compiled model.
+"""
+
+from __future__ import annotations
+
+import cv2
+import mujoco
+import numpy as np
+
+from twin import config
+from twin.datagen.randomize import DISTRACTOR_KINDS, TABLE_LOOKS, WALL_LOOKS
+from twin.scenes.builder import PARKED_GROUP, PIECE_GROUP, POOL_PARK_Z
+
+#: Side of the procedural textures (px).
+TEXTURE_PX = 512
+#: The wall behind the table: distance of its face beyond the table's far edge (m).
+WALL_GAP = 0.8
+_KINDS = {"box": mujoco.mjtGeom.mjGEOM_BOX, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+          "sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE}
+
+
+def table_material(look: str) -> str:
+    """Return the material name of a table look."""
+    return f"dg_table_{look}"
+
+
+def wall_material(look: str) -> str:
+    """Return the material name of a wall look."""
+    return f"dg_wall_{look}"
+
+
+def distractor_name(slot: int) -> str:
+    """Return the body (and geom) name of a distractor slot."""
+    return f"dg_distractor{slot}"
+
+
+def distractor_parking(slot: int) -> tuple[float, float, float]:
+    """Return where a distractor slot is parked: under the table, beyond the piece pool."""
+    return (-0.6 + 0.2 * slot, config.TABLE_CENTRE_Y - 0.4, POOL_PARK_Z + 0.1)
+
+
+def _smooth_noise(rng: np.random.Generator, cells: int, size: int = TEXTURE_PX) -> np.ndarray:
+    small = rng.standard_normal((cells, cells)).astype(np.float32)
+    return cv2.resize(small, (size, size), interpolation=cv2.INTER_CUBIC)
+
+
+def texture(look: str, seed: int = 0) -> np.ndarray:
+    """Return a procedural grey texture (H, W, 3) uint8 near white, for a material to tint.
+
+    Args:
+        look: ``"wood"`` (warped grain), ``"speckle"`` (laminate flecks) or ``"fabric"`` (weave).
+        seed: Seed of the pattern.
+    """
+    rng = np.random.default_rng([seed, len(look)])
+    n = TEXTURE_PX
+    y, x = np.mgrid[0:n, 0:n].astype(np.float32) / n
+    if look == "wood":
+        warp = 0.012 * _smooth_noise(rng, 4) + 0.003 * _smooth_noise(rng, 16)
+        grain = 0.5 + 0.5 * np.sin(2 * np.pi * 40 * (x + warp))
+        planks = rng.uniform(-0.05, 0.05, 4)[np.minimum((x * 4).astype(int), 3)]
+        value = 0.84 + 0.08 * grain ** 4 + planks + 0.02 * _smooth_noise(rng, 64)
+    elif look == "speckle":
+        value = 0.93 + 0.02 * _smooth_noise(rng, 16)
+        flecks = rng.random((n, n)) < 0.02
+        value = np.where(flecks, value - rng.uniform(0.1, 0.35, (n, n)), value)
+    elif look == "fabric":
+        weave = ((np.floor(x * n / 3) + np.floor(y * n / 3)) % 2).astype(np.float32)
+        value = 0.86 + 0.06 * weave + 0.03 * rng.standard_normal((n, n)).astype(np.float32)
+    else:
+        raise ValueError(f"unknown texture look {look!r}")
+    grey = (np.clip(value, 0.0, 1.0) * 255).astype(np.uint8)
+    return np.repeat(grey[..., None], 3, axis=2)
+
+
+def _add_looks(spec: mujoco.MjSpec) -> None:
+    assets = dict(spec.assets)
+    for prefix, looks, repeat in (("dg_table", TABLE_LOOKS, (3, 3)), ("dg_wall", WALL_LOOKS, (6, 3))):
+        for look in looks:
+            material = spec.add_material(name=f"{prefix}_{look}", rgba=[0.8, 0.8, 0.8, 1.0],
+                                         specular=0.1, shininess=0.1, texrepeat=list(repeat))
+            if look == "plain":
+                continue
+            name = f"{prefix}_{look}"
+            if f"dg_{look}.png" not in assets:
+                ok, png = cv2.imencode(".png", texture(look))
+                assert ok
+                assets[f"dg_{look}.png"] = png.tobytes()
+            spec.add_texture(name=name, type=mujoco.mjtTexture.mjTEXTURE_2D, file=f"dg_{look}.png")
+            material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = name
+    spec.assets = assets
+
+
+def _add_wall(spec: mujoco.MjSpec) -> None:
+    y = config.TABLE_CENTRE_Y + config.TABLE_SIZE[1] / 2 + WALL_GAP
+    spec.worldbody.add_geom(name="dg_wall", type=mujoco.mjtGeom.mjGEOM_BOX, size=[3.0, 0.02, 1.6],
+                            pos=[0.0, y, 0.8], material=wall_material(WALL_LOOKS[0]),
+                            contype=0, conaffinity=0)
+
+
+def _add_distractors(spec: mujoco.MjSpec) -> None:
+    for slot, kind in enumerate(DISTRACTOR_KINDS):
+        body = spec.worldbody.add_body(name=distractor_name(slot), pos=list(distractor_parking(slot)))
+        body.add_geom(name=distractor_name(slot), type=_KINDS[kind], size=[0.02, 0.02, 0.02],
+                      rgba=[0.5, 0.5, 0.5, 1.0], contype=0, conaffinity=0, group=PARKED_GROUP)
+
+
+def add_props(spec: mujoco.MjSpec) -> None:
+    """Add the generator's looks, wall and distractor slots to a scene spec."""
+    _add_looks(spec)
+    _add_wall(spec)
+    _add_distractors(spec)
+
+
+#: Geom group of an active distractor (drawn like the pieces).
+ACTIVE_GROUP = PIECE_GROUP

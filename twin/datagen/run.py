@@ -1,0 +1,255 @@
+"""Making a data set: checks, manifest, worker processes, progress, resume.
+
+:func:`generate` is what ``twin datagen`` runs. Work is split by index range into shards
+(:meth:`GenerationConfig.shard_ranges`), never by worker, and every image depends only on the
+config and its index, so the data set is the same whatever the number of workers. A killed run
+leaves complete shards and at most one hidden temporary file per worker; ``resume=True``
+removes those and makes the missing shards, so the data set ends up with no gap and no
+duplicate.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+import platform
+import queue
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from twin.datagen.errors import DatagenError, DatasetDirError, DiskFullError
+from twin.datagen.manifest import MANIFEST, Manifest, read_manifest
+from twin.datagen.settings import GenerationConfig
+from twin.datagen.shards import is_disk_full, is_temp, shard_name
+from twin.errors import TwinError
+
+
+@dataclass
+class RunReport:
+    """What a run did.
+
+    Attributes:
+        folder: The data set folder.
+        made: Images made by this run.
+        shards: Shards written by this run.
+        total: Images in the data set.
+        seconds: Wall time of the rendering part of the run.
+        bytes: Bytes of the shards written by this run.
+    """
+
+    folder: Path
+    made: int
+    shards: int
+    total: int
+    seconds: float
+    bytes: int
+
+    @property
+    def images_per_second(self) -> float:
+        """Images made per second of wall time."""
+        return self.made / self.seconds if self.seconds > 0 else 0.0
+
+
+def _disk_full(folder: Path) -> DiskFullError:
+    return DiskFullError(f"the disk holding {folder} is full; the shards completed so far are "
+                         f"kept; free some space and run again with --resume")
+
+
+def prepare(folder: str | os.PathLike, cfg: GenerationConfig | None, resume: bool) -> Manifest:
+    """Check the output folder and return the data set's manifest (written if new).
+
+    Args:
+        folder: The data set folder.
+        cfg: The settings of a new data set (None: take them from the folder's manifest; only
+            with ``resume``).
+        resume: Complete the data set already in the folder.
+
+    Raises:
+        DatasetDirError: If the folder holds something else, or a data set while ``resume`` is
+            not set, or one made with other settings.
+        twin.datagen.errors.PgnError, NotEnoughPositionsError: For bad positions input.
+        DiskFullError: If the manifest cannot be written for lack of space.
+    """
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise DatasetDirError(f"{folder} exists and is not a folder")
+    entries = [p.name for p in folder.iterdir()] if folder.is_dir() else []
+    if MANIFEST in entries:
+        manifest = read_manifest(folder)
+        done = sum((folder / s["file"]).exists() for s in manifest.shards())
+        if not resume:
+            state = "a complete data set" if manifest.complete else \
+                f"an unfinished data set ({done} of {len(manifest.shards())} shards)"
+            raise DatasetDirError(f"{folder} already holds {state}; pass --resume to complete it "
+                                  f"or choose another folder")
+        if cfg is not None and cfg.to_dict() != manifest.config.to_dict():
+            mine, theirs = cfg.to_dict(), manifest.config.to_dict()
+            diff = ", ".join(f"{k}: {theirs[k]!r} there, {mine[k]!r} asked" for k in mine
+                             if mine[k] != theirs.get(k))
+            raise DatasetDirError(f"{folder} holds a data set made with other settings ({diff})")
+        return manifest
+    if any(not (is_temp(name) or name.startswith(f".{MANIFEST}.tmp-")) for name in entries):
+        raise DatasetDirError(f"{folder} is not empty and holds no data set ({len(entries)} "
+                              f"entries); choose an empty or new folder")
+    if cfg is None:
+        raise DatasetDirError(f"{folder} holds no data set to resume")
+    from twin.datagen.positions import dataset_positions
+
+    positions = dataset_positions(cfg.positions, cfg.seed, cfg.pgn)
+    manifest = Manifest(cfg, positions)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        manifest.write(folder)
+    except OSError as exc:
+        if is_disk_full(exc):
+            raise _disk_full(folder) from None
+        raise DatasetDirError(f"cannot write {folder / MANIFEST}: {exc.strerror or exc}") from None
+    return manifest
+
+
+def pending_shards(folder: Path, manifest: Manifest) -> list[int]:
+    """Remove leftover temporary files and return the shards still to be made."""
+    for path in folder.iterdir():
+        if is_temp(path.name) or path.name.startswith(f".{MANIFEST}.tmp-"):
+            path.unlink(missing_ok=True)
+    return [k for k in range(len(manifest.shards())) if not (folder / shard_name(k)).exists()]
+
+
+def _progress_bar(total: int, initial: int, enabled: bool, on_image: Callable[[], None] | None):
+    from tqdm import tqdm
+
+    class _Bar(tqdm):
+        def update(self, n=1):
+            if on_image is not None:
+                for _ in range(n):
+                    on_image()
+            return super().update(n)
+
+    return _Bar(total=total, initial=initial, unit="img", disable=not enabled, smoothing=0.05,
+                dynamic_ncols=True, desc="datagen")
+
+
+def _run_in_process(folder: Path, manifest: Manifest, todo: list[int], bar) -> list[dict]:
+    from twin.datagen.worker import ShardMaker
+
+    maker = ShardMaker(json.dumps(manifest.config.to_dict()),
+                       [(p.fen, p.split) for p in manifest.positions], str(folder))
+    try:
+        return [maker.make(shard, on_sample=lambda: bar.update(1)) for shard in todo]
+    finally:
+        maker.close()
+
+
+def _run_workers(folder: Path, manifest: Manifest, todo: list[int], workers: int, bar,
+                 lp_threads: int) -> list[dict]:
+    from twin.datagen.worker import worker_main
+
+    ctx = mp.get_context("spawn")
+    tasks, results = ctx.Queue(), ctx.Queue()
+    for shard in todo:
+        tasks.put(shard)
+    for _ in range(workers):
+        tasks.put(None)
+    args = (json.dumps(manifest.config.to_dict()), [(p.fen, p.split) for p in manifest.positions],
+            str(folder), tasks, results, lp_threads)
+    procs = [ctx.Process(target=worker_main, args=args, daemon=True, name=f"datagen-{i}")
+             for i in range(workers)]
+    for p in procs:
+        p.start()
+    done: list[dict] = []
+    exited = 0
+    try:
+        while len(done) < len(todo):
+            try:
+                message = results.get(timeout=0.5)
+            except queue.Empty:
+                dead = [p for p in procs if p.exitcode not in (None, 0)]
+                if dead or (exited == workers and len(done) < len(todo)):
+                    code = dead[0].exitcode if dead else 0
+                    how = f"was killed by signal {-code}" if code < 0 else f"exited ({code})"
+                    raise DatagenError(
+                        f"a worker process {how}; {len(done)} shards of this run are complete "
+                        f"and kept; run again with --resume to finish") from None
+                continue
+            if message[0] == "progress":
+                bar.update(message[1])
+            elif message[0] == "done":
+                done.append(message[2])
+            elif message[0] == "error":
+                _, shard, exc, trace = message
+                if isinstance(exc, TwinError):
+                    raise exc
+                raise RuntimeError(f"a worker failed on shard {shard}:\n{trace}")
+            elif message[0] == "exit":
+                exited += 1
+    finally:
+        for p in procs:
+            if p.is_alive() and len(done) < len(todo):
+                p.terminate()
+        for p in procs:
+            p.join(timeout=10)
+    return done
+
+
+def machine_info() -> dict:
+    """Return the machine and renderer facts recorded with a run."""
+    info = {"platform": platform.platform(), "python": platform.python_version(),
+            "cpus": os.cpu_count(), "MUJOCO_GL": os.environ.get("MUJOCO_GL")}
+    try:
+        info["load_average"] = list(os.getloadavg())
+    except OSError:
+        pass
+    return info
+
+
+def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers: int = 1,
+             resume: bool = False, progress: bool = True,
+             on_image: Callable[[], None] | None = None) -> RunReport:
+    """Make (or complete, with ``resume``) a data set in a folder.
+
+    Args:
+        folder: The data set folder (created if needed; must be empty for a new data set).
+        cfg: Its settings (None with ``resume``: those of the folder's manifest).
+        workers: Worker processes (0: render in this process, for debugging).
+        resume: Complete the data set the folder holds.
+        progress: Show a progress bar (tqdm, on stderr) with rate and ETA.
+        on_image: Called in this process each time an image is done (e.g. for timing).
+
+    Raises:
+        DatasetDirError, PgnError, NotEnoughPositionsError, DiskFullError, DatagenError:
+            See :func:`prepare`; a worker's death or error stops the run, keeping every
+            complete shard.
+    """
+    folder = Path(folder)
+    manifest = prepare(folder, cfg, resume)
+    todo = pending_shards(folder, manifest)
+    ranges = manifest.config.shard_ranges()
+    total = manifest.config.positions
+    remaining = sum(ranges[k][1] - ranges[k][0] for k in todo)
+    workers = max(0, min(workers, len(todo)))
+    t0 = time.perf_counter()
+    with _progress_bar(total, total - remaining, progress, on_image) as bar:
+        if not todo:
+            done = []
+        elif workers == 0:
+            done = _run_in_process(folder, manifest, todo, bar)
+        else:
+            lp_threads = max(1, (os.cpu_count() or 1) // workers)
+            done = _run_workers(folder, manifest, todo, workers, bar, lp_threads)
+    seconds = time.perf_counter() - t0
+    report = RunReport(folder, sum(d["samples"] for d in done), len(done), total, seconds,
+                       sum(d["bytes"] for d in done))
+    manifest.complete = not pending_shards(folder, manifest)
+    manifest.runs.append({"made": report.made, "shards": report.shards, "workers": workers,
+                          "seconds": round(seconds, 3), "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                          **machine_info()})
+    try:
+        manifest.write(folder)
+    except OSError as exc:
+        if is_disk_full(exc):
+            raise _disk_full(folder) from None
+        raise
+    return report

@@ -1,0 +1,195 @@
+"""One labelled image from a data set index: draw, stage, render, label, encode.
+
+:class:`SampleMaker` holds one pool scene with the generator's props, its renderer and sensor;
+:meth:`SampleMaker.make` turns (index, position) into a :class:`Sample` that depends on nothing
+but the data set's config and the index, whichever process makes it and whatever it made before.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import chess
+import numpy as np
+
+from twin import config
+from twin.datagen import props
+from twin.datagen.apply import Stage
+from twin.datagen.frames import OCCLUDER, FrameRenderer, RenderSettings
+from twin.datagen.randomize import (CameraRequest, SampleParams, draw_camera, draw_params,
+                                    params_to_json)
+from twin.datagen.sensor import Sensor, encode_depth, encode_image, encode_labels
+from twin.datagen.settings import PIECE_CLASSES, GenerationConfig, sample_seed
+from twin.datagen.visibility import VisibilityEstimator
+from twin.perception.projection import BoardImageGeometry, project_board
+from twin.scenes import render
+from twin.scenes.builder import (PANDA_PREFIX, SceneConfig, TwinScene, build_scene,
+                                 piece_body_name, pool_parking)
+
+#: Camera requests drawn per image before falling back to the unjittered view.
+MAX_CAMERA_DRAWS = 20
+#: The playing area must lie this far inside the image (fraction of the width).
+VIEW_MARGIN = 0.01
+
+
+@dataclass
+class Sample:
+    """One labelled image (arrays per square are indexed by python-chess square, a1 = 0).
+
+    Attributes:
+        index: Index in the data set.
+        seed: The image's seed (:func:`twin.datagen.settings.sample_seed`).
+        fen: The position (full FEN; the side to move is its second field).
+        split: ``"train"``, ``"val"`` or ``"test"``.
+        image: The encoded image (JPEG or PNG bytes).
+        labels: PNG of the label map: square + 1 on a piece's pixels, 255 on the robot and
+            distractors, 0 elsewhere.
+        depth: 16-bit PNG of the depth in mm, or None.
+        corners_px: (4, 2) playing-area corners a1, h1, h8, a8.
+        grid_px: (9, 9, 2) grid points (:func:`twin.board_geometry.grid_points_board`).
+        K: (3, 3) intrinsics.
+        T_world_cam: (4, 4) camera pose (OpenCV optical frame).
+        board_pose: (x, y, yaw, z) of the board.
+        joint_qpos: 7 arm and 2 finger joint positions.
+        pieces: (64,) class index in :data:`~twin.datagen.settings.PIECE_CLASSES`, -1 empty.
+        visible_px, hidden_px: (64,) see :class:`twin.datagen.visibility.Visibility`.
+        visibility: (64,) visible share of each piece, NaN on empty squares.
+        bbox: (64, 4) (x, y, w, h) of each piece's visible pixels.
+        offsets: (64, 2) in-square offset of each piece (board frame, m).
+        yaws: (64,) each piece's turn from facing the opponent (rad).
+        view: The robot view the camera was jittered around.
+        params: The randomized parameters as JSON.
+    """
+
+    index: int
+    seed: int
+    fen: str
+    split: str
+    image: bytes
+    labels: bytes
+    depth: bytes | None
+    corners_px: np.ndarray
+    grid_px: np.ndarray
+    K: np.ndarray
+    T_world_cam: np.ndarray
+    board_pose: np.ndarray
+    joint_qpos: np.ndarray
+    pieces: np.ndarray
+    visible_px: np.ndarray
+    hidden_px: np.ndarray
+    visibility: np.ndarray
+    bbox: np.ndarray
+    offsets: np.ndarray
+    yaws: np.ndarray
+    view: str
+    params: str
+
+
+def build_pool_scene(cfg: GenerationConfig) -> TwinScene:
+    """Build the generator's scene: the piece pool, the props, the arm at the ready view."""
+    offscreen = (cfg.width, cfg.height)
+    return build_scene(SceneConfig(pool=True, reserve=False, offscreen=offscreen,
+                                   arm_pose="ready"), extend=props.add_props)
+
+
+class SampleMaker:
+    """Makes the samples of one data set in one process.
+
+    Args:
+        cfg: The data set's config.
+        scene: A scene from :func:`build_pool_scene` (built here if not given).
+    """
+
+    def __init__(self, cfg: GenerationConfig, scene: TwinScene | None = None):
+        self.cfg = cfg
+        self.scene = scene or build_pool_scene(cfg)
+        model = self.scene.model
+        self.stage = Stage(self.scene)
+        self.renderer = FrameRenderer(model, RenderSettings(cfg.width, cfg.height,
+                                                            cfg.shadow_size, cfg.samples))
+        self.sensor = Sensor(cfg.width, cfg.height, cfg.seed)
+        self._bodies = [piece_body_name(p.name) for p in pool_parking()]
+        self.visibility = VisibilityEstimator(model, self._bodies)
+        self.camera = render.camera_name(self.scene, "hand")
+        self.K = render.intrinsics(self.scene, "hand", cfg.width, cfg.height).matrix()
+        self._base_labels = np.zeros(model.ngeom, np.uint8)
+        for g in range(model.ngeom):
+            name = model.geom(g).name
+            if name.startswith(PANDA_PREFIX) or name.startswith("dg_distractor"):
+                self._base_labels[g] = OCCLUDER
+        self._piece_geoms = {b: model.geom(f"{b}_visual").id for b in self._bodies}
+
+    def _geometry(self, pose: config.BoardPose) -> tuple[np.ndarray, BoardImageGeometry]:
+        T = render.extrinsics(self.scene, "hand")
+        return T, project_board(pose, self.K, T)
+
+    def _in_view(self, geometry: BoardImageGeometry) -> bool:
+        return geometry.inside_image(self.cfg.width, self.cfg.height,
+                                     margin_px=VIEW_MARGIN * self.cfg.width)
+
+    def _place_camera(self, rng: np.random.Generator, params: SampleParams,
+                      pose: config.BoardPose) -> tuple[np.ndarray, BoardImageGeometry]:
+        """Redraw the camera request until the playing area is in view (then: no jitter)."""
+        T, geometry = self._geometry(pose)
+        while not self._in_view(geometry) and params.camera_draws <= MAX_CAMERA_DRAWS:
+            if params.camera_draws < MAX_CAMERA_DRAWS:
+                params.camera = draw_camera(rng, self.cfg.ranges)
+            else:
+                params.camera = CameraRequest(params.camera.view, [0.0] * 3, [0.0] * 3)
+            params.camera_draws += 1
+            self.stage.move_camera(params)
+            T, geometry = self._geometry(pose)
+        return T, geometry
+
+    @staticmethod
+    def _square_arrays(board: chess.Board, params: SampleParams):
+        pieces = np.full(64, -1, np.int8)
+        offsets = np.zeros((64, 2), np.float32)
+        yaws = np.zeros(64, np.float32)
+        for square, piece in board.piece_map().items():
+            pieces[square] = PIECE_CLASSES.index(piece.symbol())
+            offsets[square] = params.offsets[chess.square_name(square)]
+            yaws[square] = params.yaws[chess.square_name(square)]
+        return pieces, offsets, yaws
+
+    def make(self, index: int, fen: str, split: str) -> Sample:
+        """Make the sample of a data set index showing a position.
+
+        Raises:
+            twin.errors.InvalidFenError: If the piece pool cannot set up the position.
+        """
+        seed = sample_seed(self.cfg.seed, index)
+        rng = np.random.default_rng(seed)
+        board = chess.Board(fen)
+        params = draw_params(rng, board, self.cfg.ranges)
+        placements = self.stage.apply(params, board).placements
+        pose = params.pose()
+        T, geometry = self._place_camera(rng, params, pose)
+        geom_labels = self._base_labels.copy()
+        for place in placements:
+            geom_labels[self._piece_geoms[piece_body_name(place.name)]] = place.square + 1
+        self.renderer.update(self.scene.data, self.camera)
+        bgr, depth = self.renderer.bgr(depth=self.cfg.depth)
+        labels = self.renderer.labels(geom_labels)
+        vis = self.visibility.estimate(labels, placements, self.scene.data, self.K, T)
+        bgr, params.sensor.auto_gains = self.sensor.apply(bgr, params.sensor)
+        pieces, offsets, yaws = self._square_arrays(board, params)
+        return Sample(
+            index=index, seed=seed, fen=board.fen(), split=split,
+            image=encode_image(bgr, self.cfg.image_format, params.sensor.jpeg_quality),
+            labels=encode_labels(labels),
+            depth=encode_depth(depth) if depth is not None else None,
+            corners_px=geometry.corners_px.astype(np.float32),
+            grid_px=geometry.grid_px.astype(np.float32),
+            K=self.K.copy(), T_world_cam=T,
+            board_pose=np.array([pose.x, pose.y, pose.yaw, pose.z]),
+            joint_qpos=self.stage.joint_positions(),
+            pieces=pieces, visible_px=vis.visible_px.astype(np.int32),
+            hidden_px=vis.hidden_px.astype(np.int32), visibility=vis.ratio.astype(np.float32),
+            bbox=vis.bbox, offsets=offsets, yaws=yaws, view=params.camera.view,
+            params=params_to_json(params),
+        )
+
+    def close(self) -> None:
+        """Free the renderer."""
+        self.renderer.close()
