@@ -3,7 +3,8 @@
 Measures images per second (scene update, render, read-back to a numpy array) for the ready view
 of the start position and for a near-empty MuJoCo scene (a plane, a box and a light: the least
 any image costs on this machine and GL back end), at 1920x1080 and 640x360, and writes
-``benchmarks/results/render.json``. Target: the full scene at 1080p within 3x of the floor's
+``benchmarks/results/render.json``. The floor is measured twice: at MuJoCo's default render
+quality, and at the scene's own (multisampling, shadow map size). Target: the full scene at 1080p within 3x of the floor's
 time per image.
 
 Usage: ``python benchmarks/render.py [--frames N] [--out PATH]``
@@ -26,10 +27,20 @@ import mujoco  # noqa: E402
 SIZES = ((1920, 1080), (640, 360))
 
 
-def floor_model(width: int, height: int) -> mujoco.MjModel:
-    """A near-empty scene: a plane, a box, a light and a camera."""
+def floor_model(width: int, height: int, quality: mujoco.MjModel | None = None) -> mujoco.MjModel:
+    """A near-empty scene: a plane, a box, a light and a camera.
+
+    Args:
+        width: Off-screen width.
+        height: Off-screen height.
+        quality: A model whose render quality (multisampling, shadow map size) the floor takes;
+            default MuJoCo's own defaults.
+    """
     spec = mujoco.MjSpec()
     spec.visual.global_.offwidth, spec.visual.global_.offheight = width, height
+    if quality is not None:
+        spec.visual.quality.offsamples = int(quality.vis.quality.offsamples)
+        spec.visual.quality.shadowsize = int(quality.vis.quality.shadowsize)
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2, 2, 0.1])
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1, 0.1, 0.1], pos=[0, 0, 0.1])
     spec.worldbody.add_light(pos=[0, 0, 2], dir=[0, 0, -1])
@@ -63,6 +74,13 @@ def time_frames(renderer: mujoco.Renderer, data: mujoco.MjData, camera: str, fra
     return (time.perf_counter() - start) / frames
 
 
+def _floor_seconds(model: mujoco.MjModel, width: int, height: int, frames: int) -> float:
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    with mujoco.Renderer(model, height, width) as renderer:
+        return time_frames(renderer, data, "cam", frames)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=20)
@@ -81,11 +99,10 @@ def main() -> None:
         full = SceneRenderer(scene)._renderer(width, height)
         full_s = time_frames(full, scene.data, camera_name(scene, "ready"), args.frames)
         gl = gl or gl_renderer_string()
-        floor = floor_model(width, height)
-        floor_data = mujoco.MjData(floor)
-        mujoco.mj_forward(floor, floor_data)
-        with mujoco.Renderer(floor, height, width) as floor_renderer:
-            floor_s = time_frames(floor_renderer, floor_data, "cam", args.frames)
+        floor_s, matched_s = (
+            _floor_seconds(floor_model(width, height, quality), width, height, args.frames)
+            for quality in (None, scene.model)
+        )
         full.close()
         key = f"{width}x{height}"
         results["sizes"][key] = {
@@ -94,12 +111,19 @@ def main() -> None:
             "floor_images_per_s": round(1 / floor_s, 2),
             "floor_s_per_image": round(floor_s, 4),
             "ratio_full_to_floor": round(full_s / floor_s, 2),
+            "floor_at_scene_quality_s_per_image": round(matched_s, 4),
+            "ratio_full_to_floor_at_scene_quality": round(full_s / matched_s, 2),
         }
         print(f"{key}: full scene {1 / full_s:6.2f} img/s ({full_s * 1000:6.1f} ms), "
               f"floor {1 / floor_s:6.2f} img/s ({floor_s * 1000:6.1f} ms), "
-              f"ratio {full_s / floor_s:.2f}")
+              f"ratio {full_s / floor_s:.2f}; floor at the scene's quality "
+              f"({matched_s * 1000:.1f} ms): ratio {full_s / matched_s:.2f}")
     ratio = results["sizes"]["1920x1080"]["ratio_full_to_floor"]
     results["target"] = {"ratio_full_to_floor_1080p_max": 3.0, "met": ratio <= 3.0}
+    results["scene_quality"] = {
+        "offsamples": int(scene.model.vis.quality.offsamples),
+        "shadowsize": int(scene.model.vis.quality.shadowsize),
+    }
     results["machine"] = {
         "platform": platform.platform(),
         "processor": platform.processor() or platform.machine(),
