@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import os
-import random
 import re
 from pathlib import Path
 
@@ -17,6 +16,8 @@ from twin.robot.hop import needs_hop
 from twin.robot.movecode import MoveCode, decode, encode, encode_uci
 from twin.robot.plan import plan_move
 
+from playouts import random_playout_positions
+
 # Positions with every special move on offer: both castlings for both sides, en passant for both
 # sides, promotions with and without capture for both sides.
 CRAFTED_FENS = [
@@ -27,20 +28,6 @@ CRAFTED_FENS = [
     "1r2k3/2P5/8/8/8/8/5p2/3K2R1 w - - 0 1",
     "1r2k3/2P5/8/8/8/8/5p2/3K2R1 b - - 0 1",
 ]
-
-
-def random_playout_positions(seed: int, games: int = 50, plies: int = 60) -> list[chess.Board]:
-    """Return every position of random legal playouts from the start position."""
-    rng = random.Random(seed)
-    positions = []
-    for _ in range(games):
-        board = chess.Board()
-        for _ in range(plies):
-            if board.is_game_over():
-                break
-            positions.append(board.copy(stack=False))
-            board.push(rng.choice(list(board.legal_moves)))
-    return positions
 
 
 def pgn_positions(directory: str, games: int = 20) -> list[chess.Board]:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import random
 from pathlib import Path
 
 import chess
@@ -13,6 +12,8 @@ import pytest
 from twin.errors import IllegalMoveError, PlanError, TwinError
 from twin.robot.hop import slide_obstacles
 from twin.robot.plan import Step, apply_steps, plan_move
+
+from playouts import random_playout_positions
 
 S = chess.parse_square
 P = chess.Piece.from_symbol
@@ -119,19 +120,6 @@ def test_apply_steps_rejects_steps_that_do_not_fit() -> None:
     assert apply_steps(start, []) == start
 
 
-def _random_positions(seed: int, games: int = 50, plies: int = 60) -> list[chess.Board]:
-    rng = random.Random(seed)
-    positions = []
-    for _ in range(games):
-        board = chess.Board()
-        for _ in range(plies):
-            if board.is_game_over():
-                break
-            positions.append(board.copy(stack=False))
-            board.push(rng.choice(list(board.legal_moves)))
-    return positions
-
-
 CRAFTED_FENS = [
     "r3k2r/pppq1ppp/2n2n2/4p3/4P3/2N2N2/PPPQ1PPP/R3K2R w KQkq - 0 1",
     "r3k2r/pppq1ppp/2n2n2/4p3/4P3/2N2N2/PPPQ1PPP/R3K2R b KQkq - 0 1",
@@ -157,7 +145,7 @@ def assert_plans_reproduce_python_chess(positions: list[chess.Board]) -> set[tup
 
 
 def test_apply_steps_matches_python_chess_on_random_and_crafted_positions() -> None:
-    positions = _random_positions(seed=5, games=25) + [chess.Board(fen) for fen in CRAFTED_FENS]
+    positions = random_playout_positions(seed=5, games=25) + [chess.Board(fen) for fen in CRAFTED_FENS]
     shapes = assert_plans_reproduce_python_chess(positions)
     assert {
         ("slide",),
