@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import random
 
 import chess
@@ -9,6 +10,7 @@ import pytest
 
 from twin import config
 from twin.errors import IllegalMoveError
+from twin.robot.grasp_geometry import expected_opening
 from twin.robot.hop import (
     DEFAULT_CLEARANCE,
     base_radius,
@@ -29,9 +31,14 @@ def names(squares: list[chess.Square]) -> set[str]:
     return {chess.square_name(sq) for sq in squares}
 
 
-def test_default_clearance_is_the_open_gripper_half_span() -> None:
-    assert DEFAULT_CLEARANCE == pytest.approx(0.0385)
-    assert DEFAULT_CLEARANCE == pytest.approx(config.GRIPPER_OPEN_WIDTH / 2 + config.FINGER_SIZE[2])
+def test_default_clearance_is_the_closed_gripper_footprint() -> None:
+    # The fingers closed on the widest grip (the knight's, 8.3 mm opening): the far corner of a
+    # 21 mm deep, 25 mm wide finger block, hypot(8.3 + 21, 12.5) = 31.9 mm.
+    assert DEFAULT_CLEARANCE == pytest.approx(0.0319, abs=2e-4)
+    assert DEFAULT_CLEARANCE == pytest.approx(
+        math.hypot(expected_opening(chess.KNIGHT) + config.FINGER_SIZE[2], config.FINGER_SIZE[0] / 2))
+    # Less than the open gripper's half-span, which only matters while grasping.
+    assert DEFAULT_CLEARANCE < config.GRIPPER_OPEN_WIDTH / 2 + config.FINGER_SIZE[2]
     assert base_radius(chess.KING) == pytest.approx(0.020)
     assert base_radius(chess.PAWN) == pytest.approx(0.010)
 
@@ -72,23 +79,29 @@ def test_rook_along_an_empty_file_slides() -> None:
     assert not needs_hop(board, move("a1a7"))
 
 
-def test_rook_passes_pawns_beside_its_file_but_not_wider_pieces() -> None:
-    # Pawns on the neighbouring file, 50 mm from the path: 38.5 + 10 < 50 mm, so it slides.
+def test_rook_passes_pawns_and_bishops_beside_its_file_but_not_a_king() -> None:
+    # Pawns on the neighbouring file, 50 mm from the path: 31.9 + 10 < 50 mm, so it slides;
+    # so does a bishop there: 31.9 + 15 < 50 mm.
     board = chess.Board("4k3/8/8/1P6/1P6/1P6/8/R3K3 w - - 0 1")
     assert path_obstacles(board, move("a1a7")) == []
-    # A bishop there is wider: 38.5 + 15 > 50 mm, so the rook hops.
     board.set_piece_at(S("b4"), chess.Piece(chess.BISHOP, chess.WHITE))
+    assert path_obstacles(board, move("a1a7")) == []
+    # A king there is wider: 31.9 + 20 > 50 mm, so the rook hops.
+    board = chess.Board("8/8/8/1P6/1k6/1P6/8/R3K3 w - - 0 1")
     assert names(path_obstacles(board, move("a1a7"))) == {"b4"}
-    # Without the gripper's clearance only the rook's own base sweeps: 15 + 15 < 50 mm.
+    # Without the gripper's clearance only the rook's own base sweeps: 15 + 20 < 50 mm.
     assert path_obstacles(board, move("a1a7"), clearance=0.0) == []
 
 
 def test_pieces_beside_the_ends_only_do_not_block() -> None:
     # b1 is level with the source and b6 beyond the target: the slide comes no closer to them
-    # than the grasp and release do. b2 is beside the path itself.
+    # than the grasp and release do. b2 is beside the path itself: a knight there is clear
+    # (31.9 + 15 < 50 mm), a king is not (31.9 + 20 > 50 mm).
     board = chess.Board("4k3/8/1B6/8/8/8/8/RB2K3 w - - 0 1")
     assert path_obstacles(board, move("a1a5")) == []
     board.set_piece_at(S("b2"), chess.Piece(chess.KNIGHT, chess.BLACK))
+    assert path_obstacles(board, move("a1a5")) == []
+    board = chess.Board("8/8/1B6/8/8/8/1k6/RB2K3 w - - 0 1")
     assert names(path_obstacles(board, move("a1a5"))) == {"b2"}
 
 
@@ -96,7 +109,7 @@ def test_queen_diagonal_with_pieces_beside_the_path() -> None:
     # Qd1-h5: e2, f3, g4 are empty; f2 and e3 sit beside the diagonal, 35.4 mm from it.
     board = chess.Board("4k3/8/8/8/8/4P3/5P2/3Q3K w - - 0 1")
     m = move("d1h5")
-    assert names(path_obstacles(board, m)) == {"f2", "e3"}  # gripper: 38.5 + 10 > 35.4 mm
+    assert names(path_obstacles(board, m)) == {"f2", "e3"}  # gripper: 31.9 + 10 > 35.4 mm
     assert needs_hop(board, m)
     # The queen's own base (18 mm) clears a pawn (10 mm) but not a king (20 mm) beside it.
     assert path_obstacles(board, m, clearance=0.0) == []

@@ -8,11 +8,17 @@ decides from the geometry of the board for every piece, and keeps the real rule 
 
 * **Sweep.** While it slides, the piece and the fingers around it sweep the straight segment
   from the source square's centre to the target square's centre, dilated by a sweep radius
-  ``max(clearance, base radius of the moving piece)``. The default clearance is the gripper's
-  outer half-span across its closing direction, open: ``GRIPPER_OPEN_WIDTH / 2 + finger depth``
-  = 17.5 + 21 = 38.5 mm. The fingers close on the narrow lower part of the piece, so they never
-  reach further from the piece's axis than that; the hand's yaw is not fixed here, so the
-  worst case (fingers closing across the motion) is taken in every direction.
+  ``max(clearance, base radius of the moving piece)``. The default clearance is the footprint
+  of the gripper *closed* on the piece, as it is during a slide
+  (:func:`twin.robot.grasp_geometry.slide_clearance`): seen from above each finger is a
+  21 mm (depth, along the closing direction) x 25 mm (width) block whose inner face stands at
+  the finger's opening on the piece; the hand's yaw, held during a slide (the fingers close
+  along one of the board's diagonals, :mod:`twin.robot.arm_planner`), makes any angle with the
+  direction of motion, and the block's far corner, ``hypot(opening + depth, width / 2)``,
+  bounds the swept half-width in every direction. The widest grip is the
+  knight's (8.3 mm opening, counting its head's box with its half-diagonal): 31.9 mm. (The
+  open gripper's half-span, 17.5 + 21 = 38.5 mm, only matters while grasping and releasing, at
+  the ends of the path.)
 * **Obstacles.** Every other piece is a disk of its base radius (``PIECE_DIMENSIONS``) at its
   square's centre. A piece blocks the slide when its disk meets the sweep at a point strictly
   between the two ends, that is when its centre projects inside the segment at a distance below
@@ -41,9 +47,10 @@ import chess
 from twin import config
 from twin.board_geometry import square_centre_board
 from twin.errors import IllegalMoveError
+from twin.robot.grasp_geometry import slide_clearance
 
-DEFAULT_CLEARANCE = config.GRIPPER_OPEN_WIDTH / 2 + config.FINGER_SIZE[2]
-"""Default sweep radius in metres (0.0385): the open gripper's outer half-span."""
+DEFAULT_CLEARANCE = slide_clearance()
+"""Default sweep radius in metres (0.0319): the closed gripper's footprint radius on the widest grip."""
 
 _CENTRES: tuple[tuple[float, float], ...] = tuple(
     (float(c[0]), float(c[1])) for c in (square_centre_board(sq) for sq in chess.SQUARES)

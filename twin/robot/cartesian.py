@@ -1,0 +1,108 @@
+"""Straight Cartesian lines of the TCP as joint paths: dense, warm-started IK along the line.
+
+A line from ``start`` to ``end`` (the hand pointing down at a fixed yaw) is sampled at least every
+:data:`~twin.robot.motion_config.LINE_SAMPLE_SPACING`; each sample is solved by :class:`HandIK`
+from the previous sample's solution, so the arm follows one continuous branch. The result is
+rejected (:class:`~twin.robot.ik.UnreachablePoseError`) when a sample cannot be solved, when the
+joints jump between neighbouring samples (a branch switch), when two links of the arm come within
+:data:`~twin.robot.hand_ik.SELF_COLLISION_DISTANCE` of each other, when a joint comes closer than a
+margin to its limit, or when the spline through the samples leaves the line by more than
+:data:`~twin.robot.motion_config.LINE_TOLERANCE` between samples.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from twin.robot import motion_config
+from twin.robot.hand_ik import ARM_DOF, HandIK
+from twin.robot.ik import UnreachablePoseError
+from twin.robot.trajectory import JointPath
+
+#: IK iterations per line sample (warm-started, a sample converges in a few).
+LINE_IK_ITERATIONS = 60
+#: Largest joint change (rad) allowed between two neighbouring samples of a line.
+MAX_JOINT_STEP = 0.12
+#: Default smallest distance (rad) of every joint from its limits along a path (the IK keeps
+#: :data:`twin.robot.hand_ik.LIMIT_CLEARANCE`; this catches solutions that ignored it).
+MIN_LIMIT_MARGIN = 0.005
+
+
+def limit_margin(ik: HandIK, q: np.ndarray) -> float:
+    """Return the smallest distance (rad) of the arm's joints from their limits."""
+    lo = ik.model.jnt_range[:ARM_DOF, 0]
+    hi = ik.model.jnt_range[:ARM_DOF, 1]
+    return float(np.min(np.minimum(q - lo, hi - q)))
+
+
+def solve_line(
+    ik: HandIK,
+    start: np.ndarray,
+    end: np.ndarray,
+    yaw: float,
+    q_start: np.ndarray,
+    *,
+    spacing: float = motion_config.LINE_SAMPLE_SPACING,
+    tolerance: float = motion_config.LINE_TOLERANCE,
+    min_margin: float = MIN_LIMIT_MARGIN,
+) -> JointPath:
+    """Return the joint path that moves the TCP along a straight line, hand pointing down.
+
+    Args:
+        ik: The IK solver.
+        start: World start of the TCP (m); ``q_start`` must put the TCP there.
+        end: World end of the TCP (m).
+        yaw: Closing direction of the fingers (rad).
+        q_start: Arm joint angles at the start.
+        spacing: Largest distance between IK samples (m).
+        tolerance: Largest distance of the TCP from the line between samples (m).
+        min_margin: Smallest allowed distance of a joint from its limits (rad).
+
+    Raises:
+        UnreachablePoseError: If the line cannot be followed (see the module docstring).
+    """
+    start = np.asarray(start, dtype=float)
+    end = np.asarray(end, dtype=float)
+    length = float(np.linalg.norm(end - start))
+    n = max(1, math.ceil(length / spacing))
+    fractions = np.linspace(0.0, 1.0, n + 1)
+    qs = [np.asarray(q_start, dtype=float)]
+    for f in fractions[1:]:
+        point = start + f * (end - start)
+        q = ik.solve(point, yaw, qs[-1], posture=qs[-1], max_iterations=LINE_IK_ITERATIONS)
+        step = float(np.abs(q - qs[-1]).max())
+        if step > MAX_JOINT_STEP:
+            raise UnreachablePoseError(
+                f"the arm cannot follow the line to {np.round(end, 3).tolist()} continuously "
+                f"(a joint jumps {step:.2f} rad near {np.round(point, 3).tolist()})")
+        touching = ik.self_collision(q)
+        if touching is not None:
+            raise UnreachablePoseError(
+                f"the line to {np.round(end, 3).tolist()} brings the arm's {touching} together "
+                f"near {np.round(point, 3).tolist()}")
+        margin = limit_margin(ik, q)
+        if margin < min_margin:
+            raise UnreachablePoseError(
+                f"the line to {np.round(end, 3).tolist()} takes a joint to its limit near "
+                f"{np.round(point, 3).tolist()}")
+        qs.append(q)
+    path = JointPath(fractions * length, np.array(qs))
+    if length > 0.0 and n > 1:
+        _check_between_samples(ik, path, start, end, tolerance)
+    return path
+
+
+def _check_between_samples(ik: HandIK, path: JointPath, start: np.ndarray, end: np.ndarray,
+                           tolerance: float) -> None:
+    spline = path.spline()
+    mids = 0.5 * (path.s[1:] + path.s[:-1])
+    axis = (end - start) / np.linalg.norm(end - start)
+    for s, q in zip(mids, spline(mids)):
+        position, _ = ik.site_pose(q)
+        offset = position - start
+        distance = float(np.linalg.norm(offset - np.dot(offset, axis) * axis))
+        if distance > tolerance:
+            raise UnreachablePoseError(
+                f"the TCP leaves the line by {distance * 1000:.1f} mm between IK samples")

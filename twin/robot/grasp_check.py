@@ -1,0 +1,120 @@
+"""Did the fingers get the piece? Grasp and hold checks from finger positions and contacts.
+
+A grasp succeeds when, after the force-limited close, both fingers touch the piece and stand
+where a piece of that type stops them: no closer than the V notch's opening on the piece's grip
+band less :data:`~twin.robot.motion_config.GRASP_GAP_TOLERANCE` (closed further: nothing, or too
+little, between them) and no wider than the opening on its widest part at the pad's height plus
+:data:`BLOCKED_TOLERANCE` (stopped early: on something else). Before the fingers let it go, a
+carried piece must still be in the hand (:func:`still_held`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import chess
+import mujoco
+import numpy as np
+
+from twin.robot import grasp_geometry, motion_config
+from twin.scenes.builder import PANDA_PREFIX, piece_body_name
+
+#: m: how much wider than expected the fingers may stop on a piece.
+BLOCKED_TOLERANCE = 0.003
+#: m: how far a carried piece may hang from where it was grasped and still count as held.
+HOLD_TOLERANCE = 0.008
+
+
+@dataclass(frozen=True)
+class GraspOutcome:
+    """The result of closing the gripper on a piece.
+
+    Attributes:
+        piece: Placement name of the piece.
+        success: Whether the piece is held.
+        opening: Finger joint position where the fingers stopped (m).
+        expected_min: Smallest acceptable opening (m).
+        expected_max: Largest acceptable opening (m).
+        left_contact: Whether the left finger touches the piece.
+        right_contact: Whether the right finger touches the piece.
+        reason: Why it failed (empty on success).
+    """
+
+    piece: str
+    success: bool
+    opening: float
+    expected_min: float
+    expected_max: float
+    left_contact: bool
+    right_contact: bool
+    reason: str = ""
+
+    def to_dict(self) -> dict:
+        """Return a JSON-ready dict (lengths in mm)."""
+        return {
+            "piece": self.piece,
+            "success": self.success,
+            "opening_mm": round(self.opening * 1000, 2),
+            "expected_mm": [round(self.expected_min * 1000, 2), round(self.expected_max * 1000, 2)],
+            "contacts": {"left": self.left_contact, "right": self.right_contact},
+            "reason": self.reason,
+        }
+
+
+def finger_contacts(model: mujoco.MjModel, data: mujoco.MjData, piece: str) -> tuple[bool, bool]:
+    """Return whether the (left, right) finger touches a piece's collision geoms."""
+    body = model.body(piece_body_name(piece)).id
+    left = model.body(PANDA_PREFIX + "left_finger").id
+    right = model.body(PANDA_PREFIX + "right_finger").id
+    touching = {left: False, right: False}
+    for c in data.contact[: data.ncon]:
+        b1, b2 = model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]
+        if b1 == body and b2 in touching:
+            touching[b2] = True
+        elif b2 == body and b1 in touching:
+            touching[b1] = True
+    return touching[left], touching[right]
+
+
+def assess_grasp(model: mujoco.MjModel, data: mujoco.MjData, piece: str,
+                 piece_type: chess.PieceType, opening: float) -> GraspOutcome:
+    """Judge a grasp from the fingers' opening and contacts.
+
+    Args:
+        model: The scene's model.
+        data: Its data, after the close.
+        piece: Placement name of the piece meant to be grasped.
+        piece_type: Its type.
+        opening: Mean finger joint position after the close (m).
+    """
+    lo = grasp_geometry.stem_opening(piece_type) - motion_config.GRASP_GAP_TOLERANCE
+    hi = grasp_geometry.expected_opening(piece_type) + BLOCKED_TOLERANCE
+    left, right = finger_contacts(model, data, piece)
+    if opening < lo:
+        reason = (f"the fingers closed to {opening * 2000:.1f} mm, narrower than the "
+                  f"{chess.piece_name(piece_type)} allows: nothing between them")
+    elif opening > hi:
+        reason = f"the fingers stopped at {opening * 2000:.1f} mm, wider than the piece: blocked"
+    elif not (left and right):
+        reason = "the fingers do not both touch the piece"
+    else:
+        reason = ""
+    return GraspOutcome(piece, not reason, opening, lo, hi, left, right, reason)
+
+
+def still_held(model: mujoco.MjModel, data: mujoco.MjData, piece: str,
+               piece_type: chess.PieceType) -> bool:
+    """Return whether a carried piece is still in the hand.
+
+    It is when a finger touches it and it hangs where it was grasped: its axis within
+    :data:`HOLD_TOLERANCE` of the TCP's, its base the grasp height below the TCP (within the
+    same tolerance). (While carried, the V notch of one finger may hold it with the other
+    finger's contact coming and going, so one touching finger is enough.)
+    """
+    left, right = finger_contacts(model, data, piece)
+    tcp = data.site(PANDA_PREFIX + "tcp").xpos
+    base = data.body(piece_body_name(piece)).xpos
+    offset = tcp - base
+    drop = offset[2] - grasp_geometry.grasp_height(piece_type)
+    return ((left or right) and float(np.hypot(offset[0], offset[1])) < HOLD_TOLERANCE
+            and abs(float(drop)) < HOLD_TOLERANCE)
