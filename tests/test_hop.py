@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import random
 
 import chess
 import pytest
@@ -19,6 +18,8 @@ from twin.robot.hop import (
     path_obstacles,
     slide_obstacles,
 )
+
+from playouts import random_playout_positions
 
 S = chess.parse_square
 
@@ -155,26 +156,13 @@ def test_illegal_move_raises() -> None:
         needs_hop(chess.Board(), move("g1g3"))
 
 
-def _positions(seed: int, games: int = 10, plies: int = 60) -> list[chess.Board]:
-    rng = random.Random(seed)
-    positions = []
-    for _ in range(games):
-        board = chess.Board()
-        for _ in range(plies):
-            if board.is_game_over():
-                break
-            positions.append(board.copy(stack=False))
-            board.push(rng.choice(list(board.legal_moves)))
-    return positions
-
-
 def test_decision_is_mirror_symmetric_and_monotone_in_clearance() -> None:
     def mirrored(m: chess.Move) -> chess.Move:
         return chess.Move(
             chess.square_mirror(m.from_square), chess.square_mirror(m.to_square), m.promotion
         )
 
-    for board in _positions(seed=11):
+    for board in random_playout_positions(seed=11, games=10):
         mirror = board.mirror()
         for m in board.legal_moves:
             obstacles = path_obstacles(board, m)

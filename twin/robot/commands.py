@@ -57,22 +57,9 @@ def _cmd_move(args: argparse.Namespace) -> int:
     require_legal(board, move)
     scene = build_scene(SceneConfig(fen=board.fen(), panda_path=args.panda))
     runner = MotionRunner(scene, speed=speed)
-    recorder = None
-    if video:
-        from twin.robot.video import VideoRecorder
-
-        recorder = VideoRecorder(runner.scene, video)
-        runner.executor.set_frame_callback(recorder.capture, recorder.fps)
-    try:
-        report = execute_move(runner, board, move)
-    finally:
-        if recorder is not None:
-            recorder.close()
+    report = _run_recorded(runner, video, lambda: execute_move(runner, board, move))
     if args.json:
-        data = report.to_dict()
-        if video:
-            data["video"] = video
-        print(json.dumps(data, indent=2))
+        _print_json(report, video)
     else:
         print(summary(report))
         for step in report.steps:
@@ -89,6 +76,30 @@ def _cmd_move(args: argparse.Namespace) -> int:
     return 0 if report.success else EXIT_FAILED
 
 
+
+def _run_recorded(runner, video: str | None, action):
+    """Run an action of the runner, filming the overview camera into ``video`` if given."""
+    recorder = None
+    if video:
+        from twin.robot.video import VideoRecorder
+
+        recorder = VideoRecorder(runner.scene, video)
+        runner.executor.set_frame_callback(recorder.capture, recorder.fps)
+    try:
+        return action()
+    finally:
+        if recorder is not None:
+            recorder.close()
+
+
+def _print_json(report, video: str | None) -> None:
+    """Print a report as JSON, with the video's path if one was written."""
+    data = report.to_dict()
+    if video:
+        data["video"] = video
+    print(json.dumps(data, indent=2))
+
+
 def _cmd_gesture(args: argparse.Namespace) -> int:
     from twin.robot.gestures import GESTURES, UnknownGestureError, perform
     from twin.robot.runner import MotionRunner
@@ -100,22 +111,9 @@ def _cmd_gesture(args: argparse.Namespace) -> int:
     video = _prepare_video(args.video)
     scene = build_scene(SceneConfig(fen=args.fen, panda_path=args.panda))
     runner = MotionRunner(scene, speed=speed)
-    recorder = None
-    if video:
-        from twin.robot.video import VideoRecorder
-
-        recorder = VideoRecorder(runner.scene, video)
-        runner.executor.set_frame_callback(recorder.capture, recorder.fps)
-    try:
-        report = perform(runner, args.name)
-    finally:
-        if recorder is not None:
-            recorder.close()
+    report = _run_recorded(runner, video, lambda: perform(runner, args.name))
     if args.json:
-        data = report.to_dict()
-        if video:
-            data["video"] = video
-        print(json.dumps(data, indent=2))
+        _print_json(report, video)
     else:
         status = "ok" if report.success else "FAILED"
         print(f"{report.name} {status} in {report.duration:.2f} s sim (tracking error "

@@ -21,7 +21,6 @@ import numpy as np
 
 from twin import config
 from twin.errors import TwinError
-from twin.robot import motion_config
 from twin.robot.arm_planner import ArmPlanner, PlannedChain, PlannedLine, Reconfigure
 from twin.robot.collision_check import Collision, CollisionChecker
 from twin.robot.executor import Executor
