@@ -16,18 +16,7 @@ from twin.robot.hop import needs_hop
 from twin.robot.movecode import MoveCode, decode, encode, encode_uci
 from twin.robot.plan import plan_move
 
-from playouts import random_playout_positions
-
-# Positions with every special move on offer: both castlings for both sides, en passant for both
-# sides, promotions with and without capture for both sides.
-CRAFTED_FENS = [
-    "r3k2r/pppq1ppp/2n2n2/4p3/4P3/2N2N2/PPPQ1PPP/R3K2R w KQkq - 0 1",
-    "r3k2r/pppq1ppp/2n2n2/4p3/4P3/2N2N2/PPPQ1PPP/R3K2R b KQkq - 0 1",
-    "rnbqkbnr/ppp1p1pp/8/3pPp2/8/8/PPPP1PPP/RNBQKBNR w KQkq f6 0 3",
-    "rnbqkbnr/pppp1ppp/8/8/3PpP2/8/PPP1P1PP/RNBQKBNR b KQkq d3 0 3",
-    "1r2k3/2P5/8/8/8/8/5p2/3K2R1 w - - 0 1",
-    "1r2k3/2P5/8/8/8/8/5p2/3K2R1 b - - 0 1",
-]
+from playouts import CRAFTED_FENS, random_playout_positions
 
 
 def pgn_positions(directory: str, games: int = 20) -> list[chess.Board]:

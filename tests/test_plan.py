@@ -13,7 +13,7 @@ from twin.errors import IllegalMoveError, PlanError, TwinError
 from twin.robot.hop import slide_obstacles
 from twin.robot.plan import Step, apply_steps, plan_move
 
-from playouts import random_playout_positions
+from playouts import CRAFTED_FENS, random_playout_positions
 
 S = chess.parse_square
 P = chess.Piece.from_symbol
@@ -118,16 +118,6 @@ def test_apply_steps_rejects_steps_that_do_not_fit() -> None:
             apply_steps(start, steps)
         assert isinstance(info.value, TwinError)
     assert apply_steps(start, []) == start
-
-
-CRAFTED_FENS = [
-    "r3k2r/pppq1ppp/2n2n2/4p3/4P3/2N2N2/PPPQ1PPP/R3K2R w KQkq - 0 1",
-    "r3k2r/pppq1ppp/2n2n2/4p3/4P3/2N2N2/PPPQ1PPP/R3K2R b KQkq - 0 1",
-    "rnbqkbnr/ppp1p1pp/8/3pPp2/8/8/PPPP1PPP/RNBQKBNR w KQkq f6 0 3",
-    "rnbqkbnr/pppp1ppp/8/8/3PpP2/8/PPP1P1PP/RNBQKBNR b KQkq d3 0 3",
-    "1r2k3/2P5/8/8/8/8/5p2/3K2R1 w - - 0 1",
-    "1r2k3/2P5/8/8/8/8/5p2/3K2R1 b - - 0 1",
-]
 
 
 def assert_plans_reproduce_python_chess(positions: list[chess.Board]) -> set[tuple[str, ...]]:

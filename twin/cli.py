@@ -34,7 +34,8 @@ class _Parser(argparse.ArgumentParser):
         raise TwinError(f"{sub}: {message}" if sub else message)
 
 
-def _add_panda(parser: argparse.ArgumentParser) -> None:
+def add_panda_argument(parser: argparse.ArgumentParser) -> None:
+    """Add the ``--panda DIR`` option that every scene-building subcommand takes."""
     parser.add_argument("--panda", metavar="DIR", default=None,
                         help="a Menagerie franka_emika_panda folder (default: cache / registry)")
 
@@ -146,14 +147,14 @@ def build_parser() -> argparse.ArgumentParser:
                         help="jitter pieces within their squares with this seed")
     render.add_argument("--camera-out", metavar="JSON", default=None,
                         help="also write the view's intrinsics and extrinsics as JSON")
-    _add_panda(render)
+    add_panda_argument(render)
     render.set_defaults(func=_cmd_render)
 
     scene = sub.add_parser("scene", help="write a position's scene as a standalone MJCF folder")
     scene.add_argument("--fen", default="startpos", help="a FEN, or 'startpos'")
     scene.add_argument("--out", required=True, help="folder to write scene.xml and assets/ into")
     scene.add_argument("--seed", type=int, default=None)
-    _add_panda(scene)
+    add_panda_argument(scene)
     scene.set_defaults(func=_cmd_scene)
 
     assets = sub.add_parser("assets", help="the generated assets and the Panda model")
@@ -162,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("--json", action="store_true", help="print JSON")
     info.set_defaults(func=_cmd_assets_info)
     fetch = assets_sub.add_parser("fetch-panda", help="put the Panda model in the cache")
-    _add_panda(fetch)
+    add_panda_argument(fetch)
     fetch.set_defaults(func=_cmd_assets_fetch)
 
     for module_name in SUBCOMMAND_MODULES:

@@ -12,6 +12,7 @@ import argparse
 import json
 import math
 
+from twin.cli import add_panda_argument
 from twin.errors import TwinError
 
 
@@ -80,8 +81,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--height", type=_positive_int, default=None,
                    help="capture height in pixels (default 1080)")
     p.add_argument("--json", action="store_true", help="print JSON")
-    p.add_argument("--panda", metavar="DIR", default=None,
-                   help="a Menagerie franka_emika_panda folder (default: cache / registry)")
+    add_panda_argument(p)
     p.set_defaults(func=_cmd_localize)
 
 

@@ -14,6 +14,7 @@ import argparse
 import json
 
 from twin import config
+from twin.cli import add_panda_argument
 
 #: Exit status of a move or gesture that ran but failed in physics.
 EXIT_FAILED = 1
@@ -135,8 +136,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     move.add_argument("--video", metavar="MP4", default=None,
                       help="write a clip from the overview camera (needs the video extra)")
     move.add_argument("--json", action="store_true", help="print the full report as JSON")
-    move.add_argument("--panda", metavar="DIR", default=None,
-                      help="a Menagerie franka_emika_panda folder (default: cache / registry)")
+    add_panda_argument(move)
     move.set_defaults(func=_cmd_move)
 
     gesture = subparsers.add_parser("gesture", help="perform a gesture: nod, shake, look or away")
@@ -147,6 +147,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     gesture.add_argument("--video", metavar="MP4", default=None,
                          help="write a clip from the overview camera (needs the video extra)")
     gesture.add_argument("--json", action="store_true", help="print the report as JSON")
-    gesture.add_argument("--panda", metavar="DIR", default=None,
-                         help="a Menagerie franka_emika_panda folder (default: cache / registry)")
+    add_panda_argument(gesture)
     gesture.set_defaults(func=_cmd_gesture)

@@ -25,6 +25,7 @@ import dataclasses
 
 import mujoco
 
+from twin.assets import gripper
 from twin.robot import motion_config
 from twin.scenes import robot
 from twin.scenes.builder import PANDA_PREFIX, TwinScene
@@ -47,9 +48,8 @@ def configure_spec(spec: mujoco.MjSpec) -> None:
     stiffness = motion_config.GRIPPER_STIFFNESS
     force = 2.0 * motion_config.GRASP_FORCE
     damping = force / motion_config.GRIPPER_SPEED
-    travel = 0.04  # m of finger travel over the actuator's 0-255 command (Menagerie)
     gain = list(actuator.gainprm)
-    gain[0] = stiffness * travel / 255.0
+    gain[0] = stiffness * gripper.FINGER_TRAVEL / 255.0  # finger travel over the 0-255 command
     actuator.gainprm = gain
     bias = list(actuator.biasprm)
     bias[0], bias[1], bias[2] = 0.0, -stiffness, -damping
