@@ -2,7 +2,9 @@
 
 ``twin datagen --pgn PATH --positions N --out DIR [--workers K --seed S --width W --height H]
 [--resume]`` makes a data set (``twin datagen generate ...`` is the same); ``inspect``,
-``preview`` and ``export`` are sub-verbs. Heavy modules are imported inside the commands.
+``preview`` and ``export`` are sub-verbs. ``piece-square`` and ``game`` render the real robot's
+fine-tuning and test sets in a domain the synthetic set does not cover
+(:mod:`twin.datagen.real_set`). Heavy modules are imported inside the commands.
 """
 
 from __future__ import annotations
@@ -148,13 +150,85 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_real_set_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", metavar="DIR", required=True,
+                   help="photo folder (new, or one this command made: completed, skipping the "
+                        "photos already there)")
+    p.add_argument("--width", type=int, default=1920, metavar="W", help="image width (default 1920)")
+    p.add_argument("--height", type=int, default=1080, metavar="H",
+                   help="image height (default 1080)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the sensor noise "
+                   "(default 0)")
+    p.add_argument("--images", metavar="GLOB-or-list", default=None,
+                   help="render only these photos: comma-separated names and glob patterns")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _check_real_set_args(args: argparse.Namespace) -> None:
+    if args.seed < 0:
+        raise TwinError(f"datagen {args.datagen_command}: --seed must not be negative, got {args.seed}")
+
+
+def _parse_games(text: str) -> list[int]:
+    try:
+        games = [int(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise TwinError(f"datagen game: --games must be game numbers like 1,2, got {text!r}") from None
+    if not games:
+        raise TwinError("datagen game: --games names no game")
+    bad = [g for g in games if g < 1]
+    if bad:
+        raise TwinError(f"datagen game: game numbers are 1-based, got {bad[0]}")
+    return games
+
+
+def _command_line(args: argparse.Namespace, verb: str, extra: list[str]) -> list[str]:
+    """Return the command line that makes this folder (recorded in its manifest)."""
+    line = ["twin", "datagen", verb, *extra, "--out", str(args.out), "--width", str(args.width),
+            "--height", str(args.height), "--seed", str(args.seed)]
+    if args.images is not None:
+        line += ["--images", args.images]
+    return line
+
+
+def _print_report(report) -> None:
+    rate = f", {report.seconds_per_image:.2f} s per photo" if report.made else ""
+    print(f"{report.folder}: {report.requested} photos requested, {report.made} rendered, "
+          f"{report.skipped} already there; {report.seconds:.1f} s{rate}")
+
+
+def _cmd_piece_square(args: argparse.Namespace) -> int:
+    from twin.datagen.real_set import render_piece_square
+
+    _check_real_set_args(args)
+    report = render_piece_square(args.out, width=args.width, height=args.height, seed=args.seed,
+                                 images=args.images, progress=not args.no_progress,
+                                 argv=_command_line(args, "piece-square", []))
+    _print_report(report)
+    return 0
+
+
+def _cmd_game(args: argparse.Namespace) -> int:
+    from twin.datagen.real_set import render_game_set
+
+    _check_real_set_args(args)
+    games = _parse_games(args.games)
+    report = render_game_set(args.out, args.pgn, games, width=args.width, height=args.height,
+                             seed=args.seed, images=args.images, progress=not args.no_progress,
+                             argv=_command_line(args, "game", ["--pgn", str(args.pgn),
+                                                               "--games", args.games]))
+    _print_report(report)
+    return 0
+
+
 def register(subparsers) -> None:
     """Add ``twin datagen`` and its sub-verbs."""
     dg = subparsers.add_parser(
         "datagen", help="make synthetic data sets of labelled positions (and inspect them)",
         description="Make a data set: twin datagen --pgn PATH --positions N --out DIR "
                     "[--workers K --seed S --width W --height H] [--resume]. "
-                    "Sub-verbs: generate (the same), inspect, preview, export.")
+                    "Sub-verbs: generate (the same), inspect, preview, export; piece-square and "
+                    "game render the real robot's fine-tuning and game sets.")
     _add_generate_options(dg)
     dg.set_defaults(func=_cmd_generate)
     verbs = dg.add_subparsers(dest="datagen_command", parser_class=type(dg), metavar="[VERB]")
@@ -179,3 +253,23 @@ def register(subparsers) -> None:
     export.add_argument("--out", required=True, metavar="DIR2")
     export.add_argument("--format", choices=("chesscog",), default="chesscog")
     export.set_defaults(func=_cmd_export)
+
+    ps = verbs.add_parser(
+        "piece-square", help="render the real piece-square set (160 photos, fine-tuning)",
+        description="Render the supplement's piece-square protocol of one board: "
+                    "img_C{c}_R{r}_r{k}.png for 8 column and 4 row shifts and 5 rotation steps, "
+                    "with cameras.json and manifest.json, in a fixed domain outside the "
+                    "synthetic training ranges. Resumable.")
+    _add_real_set_options(ps)
+    ps.set_defaults(func=_cmd_piece_square)
+
+    game = verbs.add_parser(
+        "game", help="render the game set G: every position of chosen games of a PGN file",
+        description="Render every position (start and after each ply) of chosen games of a PGN "
+                    "file as g{game}_p{ply:03d}.png, with positions.json, cameras.json and "
+                    "manifest.json, in the same domain as piece-square. Resumable.")
+    game.add_argument("--pgn", metavar="PATH", required=True, help="the PGN file")
+    game.add_argument("--games", metavar="I,J", required=True,
+                      help="game numbers, 1-based in file order (e.g. 1,2)")
+    _add_real_set_options(game)
+    game.set_defaults(func=_cmd_game)

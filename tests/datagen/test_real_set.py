@@ -1,0 +1,332 @@
+"""The real robot's data sets rendered in the twin: names, labels in the scene, yaws, cameras,
+the domain, resume, the game set and bad input (``twin datagen piece-square`` / ``game``).
+
+Small renders (480 x 270 and less) and a handful of photos each.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+from pathlib import Path
+
+import chess
+import cv2
+import numpy as np
+import pytest
+
+from twin import board_geometry, config
+from twin.cli import main
+from twin.datagen import piece_square_protocol as protocol
+from twin.datagen import real_set
+from twin.datagen.errors import DatasetDirError, PgnError
+from twin.datagen.randomize import Ranges
+from twin.datagen.real_set import (REAL_DOMAIN, RealDomain, RealSetError, RealSetRenderer,
+                                   domain_gap, game_positions, png_complete, render_game_set,
+                                   render_piece_square, select_names)
+from twin.perception import crops
+from twin.perception.markers import detect_markers
+from twin.perception.projection import project_board
+from twin.scenes.builder import piece_body_name
+
+W, H = 480, 270
+TINY_PGN = """[Event "one"]
+[White "A"]
+[Black "B"]
+[Result "*"]
+
+1. e4 e5 2. Nf3 Nc6 3. Bb5 *
+
+[Event "two"]
+[White "C"]
+[Black "D"]
+[Result "*"]
+
+1. d4 d5 2. c4 dxc4 *
+"""
+
+
+def _error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("twin: error: ")
+    return err[0]
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    with RealSetRenderer("piece-square", W, H, seed=3) as r:
+        yield r
+
+
+@pytest.fixture()
+def tiny_pgn(tmp_path) -> Path:
+    path = tmp_path / "tiny.pgn"
+    path.write_text(TINY_PGN)
+    return path
+
+
+# ------------------------------------------------------------------------------------------
+# The domain
+# ------------------------------------------------------------------------------------------
+def test_domain_lies_outside_the_training_ranges():
+    gap = domain_gap(REAL_DOMAIN)
+    for key in ("key_kelvin", "fill_kelvin", "key_elevation_deg", "ambient", "blur_sigma",
+                "noise_sigma", "white_balance_error", "gamma", "board_rgb", "white_rgb",
+                "black_rgb", "table_rgb", "piece_specular"):
+        assert key in gap, key
+    # A domain drawn from the training palette and ranges has (almost) no gap: the check can fail.
+    inside = dataclasses.replace(
+        REAL_DOMAIN, key_kelvin=4500.0, fill_kelvin=5000.0, key_intensity=0.6, fill_intensity=0.2,
+        key_elevation_deg=50.0, key_distance=1.6, key_cutoff_deg=35.0, fill_elevation_deg=40.0,
+        ambient=0.15, exposure_stops=0.0, gamma=1.0, white_balance=(1.02, 1.0, 0.99),
+        blur_sigma=0.8, noise_sigma=2.0, vignetting=0.0, board_rgb=(0.95, 0.90, 0.80),
+        board_specular=0.2, board_shininess=0.3, white_rgb=(0.93, 0.87, 0.74),
+        black_rgb=(0.08, 0.06, 0.05), piece_specular=0.3, piece_shininess=0.4,
+        table_rgb=(0.72, 0.72, 0.72), wall_rgb=(0.92, 0.92, 0.90))
+    assert set(domain_gap(inside)) == {"image_format"}
+    # Ranges widened to hold the real domain's lights close that part of the gap.
+    wide = Ranges(kelvin=(2000.0, 10000.0), ambient=(0.0, 0.3))
+    assert not {"key_kelvin", "fill_kelvin", "ambient"} & set(domain_gap(REAL_DOMAIN, wide))
+
+
+def test_domain_is_applied_to_the_scene(renderer):
+    m = renderer.scene.model
+    assert np.allclose(m.mat_rgba[m.mat("piece_black").id][:3], REAL_DOMAIN.black_rgb)
+    assert np.allclose(m.mat_rgba[m.mat("board").id][:3], REAL_DOMAIN.board_rgb)
+    key = m.light("key").id
+    assert m.light_castshadow[key]
+    colour = m.light_diffuse[key] / m.light_diffuse[key].max()
+    assert colour[2] < 0.6 * colour[0]  # 2,600 K: far warmer than the generator's 3,000 K+
+    assert not m.light_active[m.light("ceiling").id]
+    assert m.vis.headlight.ambient[0] == pytest.approx(REAL_DOMAIN.ambient)
+
+
+# ------------------------------------------------------------------------------------------
+# Piece-square photos: layouts and yaws in the scene, pixels, cameras
+# ------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["img_C0_R0_r0.png", "img_C3_R2_r1.png", "img_C7_R3_r4.png",
+                                  "img_C5_R1_r3.png"])
+def test_pieces_stand_on_the_labelled_squares_turned_by_the_protocol(renderer, name):
+    board = renderer.pose_layout(name)
+    fen, yaws = protocol.label_for_image(name)
+    assert board.board_fen() == fen
+    pose = renderer.pose
+    seen = {}
+    for start_square, place in renderer._start.items():
+        body = renderer.scene.data.body(piece_body_name(place.name))
+        xy_board = board_geometry.world_to_board(body.xpos, pose)[:2]
+        square = board_geometry.square_at_board(xy_board)
+        centre = board_geometry.square_centre_board(square)
+        assert np.allclose(xy_board, centre, atol=1e-9)  # on the square centre
+        assert body.xpos[2] == pytest.approx(pose.z)
+        R = body.xmat.reshape(3, 3)
+        yaw = math.atan2(R[1, 0], R[0, 0]) - pose.yaw
+        facing = 0.0 if place.piece.color == chess.WHITE else math.pi
+        error = math.remainder(yaw - facing - math.radians(yaws[square]), 2 * math.pi)
+        assert abs(error) < 1e-6, (chess.square_name(square), yaws[square])
+        seen[square] = place.piece
+    assert seen == chess.BaseBoard(fen).piece_map()
+
+
+def test_turned_knights_change_their_pixels_and_still_pawns_do_not(renderer):
+    record = renderer.camera_record()
+    geometry = project_board(renderer.pose, np.array(record["K"]), np.array(record["T_world_cam"]))
+    tops = {}
+    for k in (0, 1):
+        name = f"img_C0_R0_r{k}.png"
+        renderer.pose_layout(name)
+        rgb = cv2.cvtColor(renderer.render(name), cv2.COLOR_BGR2RGB)
+        smooth = cv2.GaussianBlur(rgb, (0, 0), 1.5).astype(np.float32)  # average out the noise
+        tops[k] = crops.piece_top_view(smooth, geometry)
+
+    def change(square: chess.Square) -> np.ndarray:
+        return np.abs(crops.piece_crop(tops[0], square) - crops.piece_crop(tops[1], square))
+
+    board = protocol.layout(0, 0)
+    assert board.piece_at(chess.B1).piece_type == chess.KNIGHT
+    assert board.piece_at(chess.A2).piece_type == chess.PAWN
+    knight, pawn = change(chess.B1), change(chess.A2)
+    assert knight.mean() > 2 * pawn.mean()
+    assert np.percentile(knight, 99) > 3 * np.percentile(pawn, 99)
+
+
+def test_cameras_json_puts_the_board_where_opencv_finds_the_markers(tmp_path):
+    names = ["img_C0_R0_r0.png", "img_C2_R1_r2.png"]
+    report = render_piece_square(tmp_path, width=W, height=H, images=names, progress=False)
+    assert report.made == 2 and report.skipped == 0
+    cameras = json.loads((tmp_path / real_set.CAMERAS).read_text())
+    assert sorted(cameras) == names
+    for name in names:
+        rec = cameras[name]
+        assert (rec["width"], rec["height"]) == (W, H) and rec["robot_view"] == "ready"
+        K, T = np.array(rec["K"]), np.array(rec["T_world_cam"])
+        assert K.shape == (3, 3) and T.shape == (4, 4)
+        pose = config.BoardPose(**rec["board_pose"])
+        assert pose == REAL_DOMAIN.board_pose()
+        geometry = project_board(pose, K, T)
+        assert geometry.inside_image(W, H)
+        rgb = cv2.cvtColor(cv2.imread(str(tmp_path / name)), cv2.COLOR_BGR2RGB)
+        assert rgb.shape == (H, W, 3)
+        found = detect_markers(rgb)
+        assert len(found) >= 2, sorted(found)  # the near markers at least, at 480 x 270
+        for mid, corners in found.items():
+            assert np.abs(corners - geometry.markers_px[mid]).max() < 1.0, (name, mid)
+        # ... and a board 5 mm off would not fit them.
+        moved = project_board(dataclasses.replace(pose, x=pose.x + 0.005), K, T)
+        assert max(np.abs(c - moved.markers_px[m]).max() for m, c in found.items()) > 1.5
+
+
+# ------------------------------------------------------------------------------------------
+# Folders: CLI, names, manifest, resume
+# ------------------------------------------------------------------------------------------
+def test_cli_renders_the_chosen_photos_with_a_manifest(tmp_path, capsys):
+    out = tmp_path / "ps"
+    assert main(["datagen", "piece-square", "--out", str(out), "--width", "320", "--height",
+                 "180", "--images", "img_C1_R2_r*.png,img_C0_R0_r0.png", "--no-progress"]) == 0
+    assert "6 photos requested, 6 rendered" in capsys.readouterr().out
+    expected = ["img_C0_R0_r0.png"] + [f"img_C1_R2_r{k}.png" for k in range(5)]
+    assert sorted(os.listdir(out)) == sorted(expected + ["cameras.json", "manifest.json"])
+    for name in expected:
+        assert png_complete(out / name, 320, 180)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["kind"] == "piece-square"
+    assert manifest["identity"]["domain"] == json.loads(json.dumps(REAL_DOMAIN.to_dict()))
+    assert (manifest["identity"]["width"], manifest["identity"]["height"]) == (320, 180)
+    assert manifest["outside_training_ranges"] == domain_gap(REAL_DOMAIN)
+    assert manifest["made_by"]["command"][:3] == ["twin", "datagen", "piece-square"]
+    assert "img_C1_R2_r*.png,img_C0_R0_r0.png" in manifest["made_by"]["command"]
+    assert manifest["present"] == 6 and manifest["total"] == 160 and not manifest["complete"]
+    # Another size into the same folder is refused; so is a folder this command did not make.
+    assert main(["datagen", "piece-square", "--out", str(out), "--width", "480", "--height",
+                 "270", "--images", "img_C0_R0_r0.png", "--no-progress"]) == 2
+    assert "width: 320 there, 480 now" in _error_line(capsys)
+    stray = tmp_path / "stray"
+    stray.mkdir()
+    (stray / "img_C0_R0_r1.png").write_bytes(b"not a png")
+    with pytest.raises(DatasetDirError, match="no manifest.json"):
+        render_piece_square(stray, width=320, height=180, images="img_C0_R0_r1.png",
+                            progress=False)
+
+
+def test_resume_skips_complete_photos_and_redoes_broken_ones(tmp_path):
+    a, b, c = "img_C0_R0_r0.png", "img_C4_R1_r2.png", "img_C6_R3_r4.png"
+    first = render_piece_square(tmp_path, width=320, height=180, images=[a, b], progress=False)
+    assert first.made == 2
+    stamp = (tmp_path / a).stat().st_mtime_ns
+    pixels = cv2.imread(str(tmp_path / a))
+    (tmp_path / b).unlink()
+    blob = (tmp_path / a).read_bytes()
+    (tmp_path / c).write_bytes(blob[: len(blob) // 2])  # a photo cut off mid-write
+    assert not png_complete(tmp_path / c)
+    made = []
+    again = render_piece_square(tmp_path, width=320, height=180, images=[a, b, c],
+                                progress=False, on_image=made.append)
+    assert made == [b, c]
+    assert (again.made, again.skipped, again.requested) == (2, 1, 3)
+    assert (tmp_path / a).stat().st_mtime_ns == stamp
+    assert png_complete(tmp_path / c, 320, 180)
+    assert not [n for n in os.listdir(tmp_path) if ".tmp" in n]
+    assert sorted(json.loads((tmp_path / "cameras.json").read_text())) == [a, b, c]
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert [run["made"] for run in manifest["runs"]] == [2, 2]
+    # The same settings render the same pixels (noise from the seed and the photo's name).
+    render_piece_square(tmp_path / "again", width=320, height=180, images=[a], progress=False)
+    assert np.array_equal(cv2.imread(str(tmp_path / "again" / a)), pixels)
+
+
+def test_select_names_takes_names_and_globs():
+    names = protocol.all_image_names()
+    assert select_names(names, None) == names
+    picked = select_names(names, "img_C0_R0_r[01].png, img_C7_R3_r4.png")
+    assert picked == ["img_C0_R0_r0.png", "img_C0_R0_r1.png", "img_C7_R3_r4.png"]
+    assert len(select_names(names, ["img_C3_*"])) == 20
+    with pytest.raises(RealSetError, match="img_C8_R0_r0.png"):
+        select_names(names, "img_C8_R0_r0.png")
+    with pytest.raises(RealSetError, match="matches no image"):
+        select_names(names, "g1_*")
+    with pytest.raises(RealSetError):
+        select_names(names, " , ")
+
+
+def test_domain_rejects_unknown_looks():
+    with pytest.raises(RealSetError):
+        RealDomain(table_look="marble")
+
+
+# ------------------------------------------------------------------------------------------
+# The game set
+# ------------------------------------------------------------------------------------------
+def test_game_positions_are_every_ply_of_the_chosen_games(tiny_pgn):
+    positions = game_positions(tiny_pgn, [2, 1])
+    assert list(positions) == [f"g2_p{p:03d}.png" for p in range(5)] + \
+        [f"g1_p{p:03d}.png" for p in range(6)]
+    board = chess.Board()
+    assert positions["g1_p000.png"] == board.fen() == positions["g2_p000.png"]
+    for ply, san in enumerate(["e4", "e5", "Nf3", "Nc6", "Bb5"], start=1):
+        board.push_san(san)
+        assert positions[f"g1_p{ply:03d}.png"] == board.fen()
+    assert positions["g2_p004.png"] == "rnbqkbnr/ppp1pppp/8/8/2pP4/8/PP2PPPP/RNBQKBNR w KQkq - 0 3"
+
+
+def test_game_set_renders_positions_with_their_labels(tiny_pgn, tmp_path):
+    out = tmp_path / "g"
+    report = render_game_set(out, tiny_pgn, [1], width=320, height=180,
+                             images="g1_p000.png,g1_p005.png", progress=False)
+    assert report.made == 2
+    positions = json.loads((out / "positions.json").read_text())
+    assert len(positions) == 6 and positions == game_positions(tiny_pgn, [1])
+    assert sorted(json.loads((out / "cameras.json").read_text())) == ["g1_p000.png", "g1_p005.png"]
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["kind"] == "game" and manifest["identity"]["games"] == [1]
+    assert manifest["identity"]["pgn_sha256"]
+    start = cv2.imread(str(out / "g1_p000.png"))
+    later = cv2.imread(str(out / "g1_p005.png"))
+    assert start.shape == (180, 320, 3)
+    assert np.abs(start.astype(int) - later.astype(int)).mean() > 0.5  # three pieces moved
+    # Other games into the same folder: refused.
+    with pytest.raises(DatasetDirError, match="games"):
+        render_game_set(out, tiny_pgn, [2], width=320, height=180, images="g2_p000.png",
+                        progress=False)
+
+
+def test_game_renderer_puts_the_position_on_the_board():
+    with RealSetRenderer("game", 160, 90) as r:
+        fen = "r1bqkbnr/pppp1ppp/2n5/1B2p3/4P3/5N2/PPPP1PPP/RNBQK2R b KQkq - 3 3"
+        board = r.pose_position(fen)
+        placed = {}
+        for place in r.scene.placements:
+            xy = board_geometry.world_to_board(r.scene.data.body(piece_body_name(place.name)).xpos,
+                                               r.pose)[:2]
+            square = board_geometry.square_at_board(xy)
+            assert np.allclose(xy, board_geometry.square_centre_board(square), atol=1e-9)
+            placed[square] = place.piece
+        assert placed == board.piece_map()
+        with pytest.raises(RealSetError):
+            r.pose_layout("img_C0_R0_r0.png")
+
+
+@pytest.mark.parametrize("games, text, needle", [
+    ("3", TINY_PGN, "holds 2 games; no game number 3"),
+    ("1", '[Event "x"]\n\n1. e4 e5 2. Ke3 *\n', "game 1: python-chess cannot parse it"),
+    ("1", "this is not a pgn file\n", "game 1 has no moves"),
+    ("1", "", "holds no game"),
+    ("0", TINY_PGN, "1-based"),
+    ("1,x", TINY_PGN, "--games must be game numbers"),
+])
+def test_bad_pgn_or_game_numbers_are_one_line_errors(games, text, needle, tmp_path, capsys):
+    pgn = tmp_path / "games.pgn"
+    pgn.write_text(text)
+    out = tmp_path / "out"
+    assert main(["datagen", "game", "--pgn", str(pgn), "--games", games, "--out", str(out),
+                 "--no-progress"]) == 2
+    line = _error_line(capsys)
+    assert needle in line, line
+    assert not out.exists()  # nothing made before the input is checked
+
+
+def test_missing_pgn_is_named(tmp_path):
+    with pytest.raises(PgnError, match="not found: .*nope.pgn"):
+        game_positions(tmp_path / "nope.pgn", [1])
