@@ -23,6 +23,7 @@ SUBCOMMAND_MODULES = (
     "twin.perception.commands",
     "twin.robot.commands",
     "twin.datagen.commands",
+    "twin.train.commands",
 )
 
 

@@ -1,4 +1,6 @@
-"""``twin localize``: locate the board like the robot does and measure the error against the truth.
+"""``twin localize`` and ``twin recognize``.
+
+``twin localize``: locate the board like the robot does and measure the error against the truth.
 
 Builds a scene with the board moved and turned at random (by the seed) from its default
 placement, puts the arm in the hover pose, takes K captures of the hover view, localizes the board
@@ -55,7 +57,8 @@ def parse_hand_eye_error(text: str) -> tuple[float, float]:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``localize`` subcommand."""
+    """Add the ``localize`` and ``recognize`` subcommands."""
+    _register_recognize(subparsers)
     p = subparsers.add_parser(
         "localize",
         help="localize the board from the hover view's ArUco markers; error against the truth",
@@ -164,3 +167,130 @@ def format_report(report: dict) -> str:
     lines.append(f"{'time':13s} build {t['build']:.1f} s  render {t['render']:.1f} s  "
                  f"localize {t['localize']:.2f} s")
     return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------------
+# twin recognize
+# ------------------------------------------------------------------------------------------
+def _register_recognize(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "recognize",
+        help="read the position in an image with the trained classifiers; check it",
+        description="Crop every square of an image (board geometry from the camera file's board "
+        "pose, from the ArUco markers seen through that camera, or from labelled --corners), "
+        "classify occupancy and pieces in one batch each, print the FEN with per-square "
+        "probabilities, and run the two-step legality check: a valid position (else 'retry'), "
+        "and with --previous-fen the legal move that explains the change (else 'halt').",
+    )
+    p.add_argument("--image", required=True, metavar="PNG", help="the camera image")
+    p.add_argument("--camera", metavar="JSON", default=None,
+                   help="camera file (twin render --camera-out, or a data set's cameras.json "
+                   "entry): K and T_world_cam, optionally board_pose")
+    p.add_argument("--corners", metavar="JSON", default=None,
+                   help="labelled playing-area corners a1, h1, h8, a8 in pixels (a JSON list of "
+                   "four [x, y]), instead of localizing the board")
+    p.add_argument("--models", required=True, metavar="DIR",
+                   help="folder with occupancy/ and piece/ checkpoints (twin train outputs)")
+    p.add_argument("--previous-fen", default=None, metavar="FEN",
+                   help="the last known position: find the move that explains the change")
+    p.add_argument("--turn", choices=("w", "b"), default=None,
+                   help="side to move without --previous-fen (default w)")
+    p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_cmd_recognize)
+
+
+def _read_json_file(path: str, what: str):
+    from pathlib import Path
+
+    try:
+        return json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        raise TwinError(f"{what} file not found: {path}") from None
+    except (OSError, ValueError) as exc:
+        raise TwinError(f"{what} file {path} is not readable JSON: {exc}") from None
+
+
+def image_geometry(image, camera: dict | None, corners=None):
+    """Return the board geometry of an image: labelled corners, a known board pose, or markers.
+
+    Args:
+        image: (H, W, 3) uint8 RGB.
+        camera: A camera record (``K``, ``T_world_cam``, optionally ``board_pose`` as
+            ``[x, y, yaw, z]`` or a dict), or None when ``corners`` are given.
+        corners: (4, 2) pixel corners a1, h1, h8, a8, or None.
+
+    Raises:
+        TwinError: Neither usable corners nor a camera; a camera file without K or T_world_cam;
+            the markers not found (a subclass naming the missing ids).
+    """
+    import numpy as np
+
+    from twin import config
+    from twin.perception.localize import localize_board
+    from twin.perception.projection import geometry_from_corners, project_board
+
+    if corners is not None:
+        try:
+            return geometry_from_corners(np.asarray(corners, dtype=float))
+        except ValueError as exc:
+            raise TwinError(f"corners: {exc}") from None
+    if camera is None:
+        raise TwinError("give --camera (K and T_world_cam) or --corners")
+    try:
+        K = np.asarray(camera["K"], dtype=float).reshape(3, 3)
+        T = np.asarray(camera["T_world_cam"], dtype=float).reshape(4, 4)
+    except (KeyError, TypeError, ValueError):
+        raise TwinError("the camera file needs K (3x3) and T_world_cam (4x4)") from None
+    pose = camera.get("board_pose")
+    if pose is not None:
+        if isinstance(pose, dict):
+            pose = config.BoardPose(**pose)
+        else:
+            x, y, yaw, *z = (float(v) for v in pose)
+            pose = config.BoardPose(x=x, y=y, yaw=yaw, **({"z": z[0]} if z else {}))
+        return project_board(pose, K, T)
+    return project_board(localize_board([image], K, T), K, T)
+
+
+def _cmd_recognize(args: argparse.Namespace) -> int:
+    import chess
+    import cv2
+
+    from twin.perception.recognize import Recognizer
+
+    image = cv2.imread(args.image, cv2.IMREAD_COLOR)
+    if image is None:
+        raise TwinError(f"cannot read the image {args.image}")
+    image = image[..., ::-1].copy()
+    camera = _read_json_file(args.camera, "camera") if args.camera else None
+    corners = _read_json_file(args.corners, "corners") if args.corners else None
+    previous = None
+    if args.previous_fen is not None:
+        from twin.scenes.placement import parse_fen
+
+        previous = parse_fen(args.previous_fen)
+    geometry = image_geometry(image, camera, corners)
+    recognizer = Recognizer(args.models, device=args.device)
+    turn = None if args.turn is None else args.turn == "w"
+    reading = recognizer.read(image, geometry, previous=previous,
+                              turn=turn if previous is None or turn is not None else None)
+    out = reading.to_dict()
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    lines = [f"placement {out['placement']}  ({out['outcome']})"]
+    if out.get("fen"):
+        lines.append(f"fen       {out['fen']}")
+    for reason in out.get("retry_reasons", []):
+        lines.append(f"retry:    {reason}")
+    if out.get("move"):
+        lines.append(f"move      {out['move']['san']} ({out['move']['uci']})")
+    if "halt" in out:
+        lines.append(f"halt:     {out['halt']['reason']}")
+    least = ", ".join(f"{s} {reading.recognition.square_probabilities[chess.parse_square(s)]:.3f}"
+                      for s in out["least_certain"])
+    lines.append(f"least certain squares: {least}")
+    lines.append(f"time      {out['seconds']['total']:.3f} s")
+    print("\n".join(lines))
+    return 0

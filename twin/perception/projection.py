@@ -342,3 +342,33 @@ def board_geometry_in_view(
             else "the board is (partly) behind the camera of this view"
         )
     return geometry
+
+
+def geometry_from_corners(corners_px: np.ndarray) -> BoardImageGeometry:
+    """Return the board geometry of an image from its four labelled playing-area corners.
+
+    For photos with no known camera (a user's own set labelled by hand, chesscog's labels): the
+    grid and squares follow from the homography of the board plane through the corners.
+
+    Args:
+        corners_px: (4, 2) pixel corners of the playing area in the order a1, h1, h8, a8.
+
+    Raises:
+        ValueError: Not four finite points, or three of them on a line.
+    """
+    corners = np.asarray(corners_px, dtype=np.float64)
+    if corners.shape != (4, 2) or not np.all(np.isfinite(corners)):
+        raise ValueError(f"corners must be four (x, y) pixel points a1, h1, h8, a8, got "
+                         f"shape {corners.shape}")
+    board = board_geometry.playing_area_corners_board().astype(np.float64)
+    H, _ = cv2.findHomography(board, corners)
+    if H is None or abs(np.linalg.det(H)) < 1e-12:
+        raise ValueError("the four corners do not span a board (three on a line?)")
+    grid = board_geometry.grid_points_board().reshape(-1, 1, 2).astype(np.float64)
+    grid_px = cv2.perspectiveTransform(grid, H).reshape(9, 9, 2)
+    files, ranks = np.meshgrid(np.arange(8), np.arange(8), indexing="xy")
+    f, r = files.ravel(), ranks.ravel()
+    squares_px = np.stack(
+        [grid_px[f, r], grid_px[f + 1, r], grid_px[f + 1, r + 1], grid_px[f, r + 1]], axis=1
+    )
+    return BoardImageGeometry(grid_px=grid_px, corners_px=corners.copy(), squares_px=squares_px)

@@ -1,0 +1,143 @@
+"""``twin train`` and ``twin finetune``: the classifiers' command lines (torch imported lazily)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from twin.errors import TwinError
+
+
+def _epochs(text: str) -> tuple[int, int]:
+    from twin.train.trainer import parse_epochs
+
+    try:
+        return parse_epochs(text)
+    except TwinError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder of the run")
+    p.add_argument("--epochs", type=_epochs, required=True, metavar="HEAD+ALL",
+                   help="epochs of phase 1 (head only) and phase 2 (all weights), e.g. 500+500")
+    p.add_argument("--lr-head", type=float, default=1e-3, help="phase 1 learning rate (1e-3)")
+    p.add_argument("--lr-all", type=float, default=1e-4, help="phase 2 learning rate (1e-4)")
+    p.add_argument("--batch-size", type=_positive_int, default=32, metavar="N")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--amp", action="store_true", help="bf16 autocast (faster on recent CPUs, GPUs)")
+    p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+
+def register(subparsers) -> None:
+    """Add the ``train`` and ``finetune`` subcommands."""
+    from twin.train.tasks import ARCHITECTURE_NAMES
+
+    p = subparsers.add_parser(
+        "train", help="train an occupancy or piece classifier on a synthetic data set",
+        description="Train a classifier on a data set made by 'twin datagen': crops streamed from "
+        "its HDF5 shards, the Table B1 augmentation, two phases (head, then all), validation on "
+        "the val split each epoch, the best checkpoint kept in OUT/best. Resumable with --resume.")
+    p.add_argument("--data", required=True, metavar="DIR", help="data set folder")
+    p.add_argument("--task", required=True, choices=("occupancy", "piece"))
+    p.add_argument("--arch", required=True, choices=ARCHITECTURE_NAMES,
+                   help="paper: resnet34 (occupancy), inception_v3 (piece); fast: resnet18, "
+                   "mobilenet_v3_small")
+    p.add_argument("--pretrained", default=None, metavar="imagenet|FILE",
+                   help="start from ImageNet weights: torchvision's (cache/download) or a local "
+                   "state-dict file (default: from scratch)")
+    p.add_argument("--input-scale", type=float, default=None, metavar="S",
+                   help="network input as a share of the crop size (default: the arch's)")
+    p.add_argument("--chunk-images", type=_positive_int, default=64, metavar="N",
+                   help="images decoded per chunk; the unit of resume (default 64)")
+    p.add_argument("--max-train", type=_positive_int, default=None, metavar="N",
+                   help="use only the first N training images")
+    p.add_argument("--max-val", type=_positive_int, default=None, metavar="N",
+                   help="use only the first N validation images")
+    _common(p)
+    p.set_defaults(func=_cmd_train)
+
+    f = subparsers.add_parser(
+        "finetune", help="fine-tune a checkpoint on a piece-square set (the paper's protocol)",
+        description="Fine-tune on the piece-square set (twin datagen piece-square, or real photos "
+        "named img_C{c}_R{r}_r{k}.png): the key squares' sub-images train, the rest is cut 20:80 "
+        "into validation and test; the best checkpoint is evaluated on the test set, on S and, "
+        "with --game, on G.")
+    f.add_argument("--data", required=True, metavar="DIR", help="piece-square photo folder")
+    f.add_argument("--base", required=True, metavar="CHECKPOINT", help="checkpoint to start from")
+    f.add_argument("--key-squares", choices=("3x3", "4x4"), default="4x4")
+    f.add_argument("--train-set", choices=("d", "d+r", "d+rr"), default="d")
+    f.add_argument("--game", default=None, metavar="DIR",
+                   help="game set folder (twin datagen game) to test on as well")
+    _common(f)
+    f.set_defaults(func=_cmd_finetune)
+
+
+def _print(summary: dict, as_json: bool, lines: list[str]) -> None:
+    if as_json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print("\n".join(lines))
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from twin.train.data import SyntheticChunks, load_split
+    from twin.train.tasks import get_task
+    from twin.train.trainer import CONFIG_FILE, TrainConfig, Trainer
+
+    head, all_ = args.epochs
+    cfg = TrainConfig(task=args.task, arch=args.arch, epochs_head=head, epochs_all=all_,
+                      lr_head=args.lr_head, lr_all=args.lr_all, batch_size=args.batch_size,
+                      input_scale=args.input_scale, pretrained=args.pretrained, seed=args.seed,
+                      chunk_images=args.chunk_images, amp=args.amp, device=args.device,
+                      notes={"data": str(args.data), "max_train": args.max_train,
+                             "max_val": args.max_val})
+    saved = Path(args.out) / CONFIG_FILE
+    if args.resume and saved.is_file():
+        cfg = TrainConfig.from_dict(json.loads(saved.read_text()))
+    task = get_task(cfg.task)
+    notes = cfg.notes
+    chunks = SyntheticChunks(notes["data"], "train", task, cfg.input_hw(), cfg.chunk_images,
+                             cfg.seed, notes.get("max_train"))
+    val = load_split(notes["data"], "val", task, cfg.input_hw(), notes.get("max_val"))
+    summary = Trainer(cfg, args.out, chunks, val, resume=args.resume,
+                      progress=not args.no_progress).run()
+    best = summary["best"]
+    _print(summary, args.json, [
+        f"{cfg.task} {cfg.arch}: {len(summary['history'])} epochs, {summary['seconds_training']:.0f} s "
+        f"training; best epoch {best['epoch']} with validation accuracy {best['val_accuracy']:.4%}",
+        f"checkpoint: {Path(args.out) / 'best'}  (metrics.json, confusion_val.png beside it)"])
+    return 0
+
+
+def _cmd_finetune(args: argparse.Namespace) -> int:
+    from twin.train.finetune import finetune
+
+    r = finetune(args.data, args.base, args.out, key_squares=args.key_squares,
+                 train_set=args.train_set, epochs=args.epochs, game=args.game, seed=args.seed,
+                 batch_size=args.batch_size, lr_head=args.lr_head, lr_all=args.lr_all,
+                 amp=args.amp, device=args.device, resume=args.resume,
+                 progress=not args.no_progress)
+    acc = lambda k: "-" if not r.get(k) else f"{r[k]['accuracy']:.4%}"  # noqa: E731
+    _print(r, args.json, [
+        f"fine-tuned {r['task']} {r['arch']} on {r['key_squares']} key squares, set {r['train_set']}, "
+        f"epochs {r['epochs'][0]}+{r['epochs'][1]} ({r['sizes']['train']} training crops)",
+        f"accuracy: test {acc('test')}  S {acc('S')}  G {acc('G')}  "
+        f"(before fine-tuning, test {r['test_before']['accuracy']:.4%})" if r.get("test_before")
+        else f"accuracy: test {acc('test')}  S {acc('S')}  G {acc('G')}",
+        f"results: {args.out}/results.json"])
+    return 0
