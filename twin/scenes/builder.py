@@ -46,6 +46,11 @@ COLLISION_GROUP = 3
 BOARD_SIDE_RGBA = (0.38, 0.24, 0.14, 1.0)
 #: Geom group of the pieces' visual geoms.
 PIECE_GROUP = 2
+#: Geom group of the room below the table top: the floor and the table legs. Everything in it
+#: lies wholly below the table top, so a view whose image the table top fills cannot show any of
+#: it; :class:`twin.scenes.render.SceneRenderer` then leaves the group out (it is drawn in every
+#: other view, and by any renderer with MuJoCo's default groups 0-2).
+UNDER_TABLE_GROUP = 1
 #: Pieces of each type per colour in a piece pool: enough for every position without a third
 #: queen or a fourth rook, knight or bishop of one colour.
 POOL_COUNTS = {chess.PAWN: 8, chess.KNIGHT: 3, chess.BISHOP: 3, chess.ROOK: 3, chess.QUEEN: 2,
@@ -170,7 +175,7 @@ def _add_room_and_table(spec: mujoco.MjSpec) -> None:
     world = spec.worldbody
     table_height = 0.75
     world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[4, 4, 0.1],
-                   pos=[0, 0, -table_height], material="floor")
+                   pos=[0, 0, -table_height], material="floor", group=UNDER_TABLE_GROUP)
     sx, sy = config.TABLE_SIZE
     world.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX,
                    size=[sx / 2, sy / 2, 0.02], pos=[0, config.TABLE_CENTRE_Y, -0.02],
@@ -180,7 +185,7 @@ def _add_room_and_table(spec: mujoco.MjSpec) -> None:
                        size=[0.03, 0.03, (table_height - 0.04) / 2],
                        pos=[lx * (sx / 2 - 0.06), config.TABLE_CENTRE_Y + ly * (sy / 2 - 0.06),
                             -0.04 - (table_height - 0.04) / 2],
-                       material="table")
+                       material="table", group=UNDER_TABLE_GROUP)
 
 
 def _add_board(spec: mujoco.MjSpec, pose: config.BoardPose) -> None:
