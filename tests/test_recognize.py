@@ -173,6 +173,13 @@ def test_recognize_command_reads_the_image_its_models_were_fitted_to(tmp_path, c
                  "--models", str(models), "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["placement"] == truth.board_fen()
 
+    (tmp_path / "k.json").write_text(json.dumps({"K": camera["K"]}))  # markers route
+    code = main(["recognize", "--image", str(png), "--camera", str(tmp_path / "k.json"),
+                 "--models", str(models), "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err  # the board fitted to the markers reads the same position
+    assert json.loads(captured.out)["placement"] == truth.board_fen()
+
     assert main(["recognize", "--image", str(tmp_path / "none.png"), "--camera",
                  str(tmp_path / "camera.json"), "--models", str(models)]) == 2
     assert "cannot read the image" in capsys.readouterr().err

@@ -255,3 +255,30 @@ def test_train_command_end_to_end_and_its_errors(tiny, tmp_path, capsys):
     assert main(["train", "--data", str(tmp_path / "none"), "--task", "piece", "--arch",
                  "resnet18", "--epochs", "1", "--out", str(tmp_path / "x")]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_cosine_schedule_per_phase():
+    cfg = TrainConfig(task="piece", arch="small_cnn", epochs_head=2, epochs_all=4, lr_head=1e-3,
+                      lr_all=1e-4, cosine=True)
+    assert cfg.lr(0) == pytest.approx(1e-3) and cfg.lr(1) < 1e-3
+    assert cfg.lr(2) == pytest.approx(1e-4)
+    lrs = [cfg.lr(e) for e in range(2, 6)]
+    assert all(a > b for a, b in zip(lrs, lrs[1:])) and lrs[-1] > 1e-6
+    flat = TrainConfig(task="piece", arch="small_cnn", epochs_head=2, epochs_all=4)
+    assert [flat.lr(e) for e in range(6)] == [1e-3] * 2 + [1e-4] * 4
+
+
+def test_cached_chunks_cut_each_image_once(tiny, monkeypatch):
+    from twin.train import data
+
+    calls = []
+    real = data.sample_crops
+    monkeypatch.setattr(data, "sample_crops", lambda *a, **k: calls.append(1) or real(*a, **k))
+    chunks = SyntheticChunks(tiny, "train", get_task("occupancy"), (32, 32), 4, cache=True)
+    first = CropArrays.concat([chunks.load(0, k) for k in range(len(chunks))], (32, 32))
+    n = len(calls)
+    again = CropArrays.concat([chunks.load(1, k) for k in range(len(chunks))], (32, 32))
+    assert n == chunks.images and len(calls) == n
+    order_a, order_b = np.lexsort((first.square, first.sample)), np.lexsort((again.square, again.sample))
+    assert np.array_equal(first.x[order_a], again.x[order_b])
+    chunks.close()

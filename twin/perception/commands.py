@@ -216,18 +216,18 @@ def image_geometry(image, camera: dict | None, corners=None):
 
     Args:
         image: (H, W, 3) uint8 RGB.
-        camera: A camera record (``K``, ``T_world_cam``, optionally ``board_pose`` as
-            ``[x, y, yaw, z]`` or a dict), or None when ``corners`` are given.
+        camera: A camera record: ``K``, and when the board pose is known ``T_world_cam`` and
+            ``board_pose`` (``[x, y, yaw, z]`` or a dict); else the board is fitted to the
+            markers the image shows. None when ``corners`` are given.
         corners: (4, 2) pixel corners a1, h1, h8, a8, or None.
 
     Raises:
-        TwinError: Neither usable corners nor a camera; a camera file without K or T_world_cam;
-            the markers not found (a subclass naming the missing ids).
+        TwinError: Neither usable corners nor a camera; a camera file without K;
+            too few markers found (a subclass naming the missing ids).
     """
     import numpy as np
 
     from twin import config
-    from twin.perception.localize import localize_board
     from twin.perception.projection import geometry_from_corners, project_board
 
     if corners is not None:
@@ -236,21 +236,30 @@ def image_geometry(image, camera: dict | None, corners=None):
         except ValueError as exc:
             raise TwinError(f"corners: {exc}") from None
     if camera is None:
-        raise TwinError("give --camera (K and T_world_cam) or --corners")
+        raise TwinError("give --camera (K, with T_world_cam and board_pose if known) or --corners")
     try:
         K = np.asarray(camera["K"], dtype=float).reshape(3, 3)
-        T = np.asarray(camera["T_world_cam"], dtype=float).reshape(4, 4)
     except (KeyError, TypeError, ValueError):
-        raise TwinError("the camera file needs K (3x3) and T_world_cam (4x4)") from None
+        raise TwinError("the camera file needs K (3x3)") from None
     pose = camera.get("board_pose")
     if pose is not None:
-        if isinstance(pose, dict):
-            pose = config.BoardPose(**pose)
-        else:
-            x, y, yaw, *z = (float(v) for v in pose)
-            pose = config.BoardPose(x=x, y=y, yaw=yaw, **({"z": z[0]} if z else {}))
+        try:
+            T = np.asarray(camera["T_world_cam"], dtype=float).reshape(4, 4)
+            if isinstance(pose, dict):
+                pose = config.BoardPose(**pose)
+            else:
+                x, y, yaw, *z = (float(v) for v in pose)
+                pose = config.BoardPose(x=x, y=y, yaw=yaw, **({"z": z[0]} if z else {}))
+        except (KeyError, TypeError, ValueError):
+            raise TwinError("a camera file with board_pose needs T_world_cam (4x4) and the pose "
+                            "as [x, y, yaw(, z)] or {x, y, yaw, z}") from None
         return project_board(pose, K, T)
-    return project_board(localize_board([image], K, T), K, T)
+    # No board pose: fit the board to the markers this image shows (at least three), through
+    # the camera's intrinsics; the same fit reads a user's own photos (twin.datagen.photo_set).
+    from twin.datagen.photo_set import geometry_from_markers
+    from twin.perception.markers import detect_markers
+
+    return geometry_from_markers(detect_markers(image), K, image.shape[1])
 
 
 def _cmd_recognize(args: argparse.Namespace) -> int:

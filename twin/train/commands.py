@@ -37,6 +37,8 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--batch-size", type=_positive_int, default=32, metavar="N")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--amp", action="store_true", help="bf16 autocast (faster on recent CPUs, GPUs)")
+    p.add_argument("--cosine", action="store_true",
+                   help="decay each phase's learning rate along a half cosine (default: constant)")
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -64,6 +66,8 @@ def register(subparsers) -> None:
                    help="network input as a share of the crop size (default: the arch's)")
     p.add_argument("--chunk-images", type=_positive_int, default=64, metavar="N",
                    help="images decoded per chunk; the unit of resume (default 64)")
+    p.add_argument("--cache", action="store_true",
+                   help="keep the training crops in memory after the first epoch (if RAM allows)")
     p.add_argument("--max-train", type=_positive_int, default=None, metavar="N",
                    help="use only the first N training images")
     p.add_argument("--max-val", type=_positive_int, default=None, metavar="N",
@@ -104,6 +108,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
                       lr_head=args.lr_head, lr_all=args.lr_all, batch_size=args.batch_size,
                       input_scale=args.input_scale, pretrained=args.pretrained, seed=args.seed,
                       chunk_images=args.chunk_images, amp=args.amp, device=args.device,
+                      cosine=args.cosine, cache=args.cache,
                       notes={"data": str(args.data), "max_train": args.max_train,
                              "max_val": args.max_val})
     saved = Path(args.out) / CONFIG_FILE
@@ -112,7 +117,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     task = get_task(cfg.task)
     notes = cfg.notes
     chunks = SyntheticChunks(notes["data"], "train", task, cfg.input_hw(), cfg.chunk_images,
-                             cfg.seed, notes.get("max_train"))
+                             cfg.seed, notes.get("max_train"), cache=cfg.cache)
     val = load_split(notes["data"], "val", task, cfg.input_hw(), notes.get("max_val"))
     summary = Trainer(cfg, args.out, chunks, val, resume=args.resume,
                       progress=not args.no_progress).run()
@@ -130,7 +135,7 @@ def _cmd_finetune(args: argparse.Namespace) -> int:
     r = finetune(args.data, args.base, args.out, key_squares=args.key_squares,
                  train_set=args.train_set, epochs=args.epochs, game=args.game, seed=args.seed,
                  batch_size=args.batch_size, lr_head=args.lr_head, lr_all=args.lr_all,
-                 amp=args.amp, device=args.device, resume=args.resume,
+                 amp=args.amp, cosine=args.cosine, device=args.device, resume=args.resume,
                  progress=not args.no_progress)
     acc = lambda k: "-" if not r.get(k) else f"{r[k]['accuracy']:.4%}"  # noqa: E731
     _print(r, args.json, [

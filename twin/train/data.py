@@ -5,7 +5,8 @@ which cuts the crops with :mod:`twin.perception.crops` from the stored image and
 the very functions recognition uses. An epoch visits the split's images in a seeded order, in
 *chunks* of a few dozen images; a chunk's crops are decoded in a background thread while the
 previous chunk trains, then shuffled in memory. A chunk is the unit of resume: a run killed in
-the middle of one starts that chunk again. Memory holds one or two chunks, never the data set.
+the middle of one starts that chunk again. Memory holds one or two chunks, never the data set,
+unless ``cache=True`` keeps every image's prepared crops once cut (when they fit in RAM).
 
 Small sets (the piece-square set's sub-images, a validation split) are held whole as
 :class:`CropArrays`.
@@ -89,12 +90,20 @@ def sample_crops(sample: StoredSample, task: Task, input_hw: tuple[int, int],
 
 
 def _load(folder: os.PathLike, indices: Iterable[int], task: Task,
-          input_hw: tuple[int, int], dataset: SyntheticDataset | None = None) -> CropArrays:
+          input_hw: tuple[int, int], dataset: SyntheticDataset | None = None,
+          cache: dict[int, CropArrays] | None = None) -> CropArrays:
     own = dataset is None
     ds = dataset or SyntheticDataset(folder)
+    parts = []
     try:
-        return CropArrays.concat([sample_crops(ds.sample(int(i)), task, input_hw, int(i))
-                                  for i in sorted(indices)], input_hw)
+        for i in sorted(int(i) for i in indices):
+            part = cache.get(i) if cache is not None else None
+            if part is None:
+                part = sample_crops(ds.sample(i), task, input_hw, i)
+                if cache is not None:
+                    cache[i] = part
+            parts.append(part)
+        return CropArrays.concat(parts, input_hw)
     finally:
         if own:
             ds.close()
@@ -132,15 +141,21 @@ class SyntheticChunks:
         chunk_images: Images per chunk.
         seed: Seed of the visiting order (epoch ``e`` uses ``(seed, e)``).
         max_samples: Use only the split's first images.
+        cache: Keep every image's prepared crops in memory after the first epoch has cut them
+            (the crops of an image do not change between epochs; augmentation comes after).
+            Costs the split's crops at the input size in RAM (e.g. 35,000 piece crops at
+            100 x 50 px: 0.5 GB) and spares decoding and warping every image every epoch.
     """
 
     def __init__(self, folder: os.PathLike, split: str, task: Task, input_hw: tuple[int, int],
-                 chunk_images: int = 64, seed: int = 0, max_samples: int | None = None):
+                 chunk_images: int = 64, seed: int = 0, max_samples: int | None = None,
+                 cache: bool = False):
         self.folder, self.task, self.input_hw = folder, task, input_hw
         self.indices = np.array(split_indices(folder, split, max_samples))
         self.chunk_images = max(1, chunk_images)
         self.seed = seed
         self._dataset: SyntheticDataset | None = None
+        self._cache: dict[int, CropArrays] | None = {} if cache else None
 
     def __len__(self) -> int:
         return -(-len(self.indices) // self.chunk_images)
@@ -160,7 +175,7 @@ class SyntheticChunks:
         if self._dataset is None:
             self._dataset = SyntheticDataset(self.folder)
         return _load(self.folder, self.chunk_indices(epoch, k), self.task, self.input_hw,
-                     self._dataset)
+                     self._dataset, self._cache)
 
     def close(self) -> None:
         """Close the open shards."""

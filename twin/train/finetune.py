@@ -69,7 +69,8 @@ def _score(model, arrays: CropArrays, classes, device, name: str, out: Path) -> 
 def finetune(data: str | os.PathLike, base: str | os.PathLike, out: str | os.PathLike, *,
              key_squares: str = "4x4", train_set: str = "d", epochs: tuple[int, int] = (500, 500),
              game: str | os.PathLike | None = None, seed: int = 0, batch_size: int = 32,
-             lr_head: float = 1e-3, lr_all: float = 1e-4, amp: bool = False, device: str = "auto",
+             lr_head: float = 1e-3, lr_all: float = 1e-4, amp: bool = False, cosine: bool = False,
+             device: str = "auto",
              resume: bool = False, progress: bool = True) -> dict:
     """Fine-tune a checkpoint on a piece-square set and evaluate it.
 
@@ -82,7 +83,7 @@ def finetune(data: str | os.PathLike, base: str | os.PathLike, out: str | os.Pat
         epochs: (head, all) epochs.
         game: A game-set folder (``twin datagen game``) to test on as well.
         seed: Seed of the split and of training.
-        batch_size, lr_head, lr_all, amp, device, resume, progress: As for training.
+        batch_size, lr_head, lr_all, amp, cosine, device, resume, progress: As for training.
 
     Returns:
         The results (also written to ``out/results.json``): sizes, test / S / G accuracies and
@@ -107,6 +108,7 @@ def finetune(data: str | os.PathLike, base: str | os.PathLike, out: str | os.Pat
     val_arrays = photo_arrays(photos, split.val, task, input_hw)
     cfg = TrainConfig(task=task, arch=meta["arch"], epochs_head=epochs[0], epochs_all=epochs[1],
                       lr_head=lr_head, lr_all=lr_all, batch_size=batch_size, seed=seed, amp=amp,
+                      cosine=cosine,
                       device=device, base=str(base), input_hw_fixed=list(input_hw),
                       notes={"data": str(data), "key_squares": key_squares, "train_set": train_set})
     out = Path(out)

@@ -18,6 +18,7 @@ Output folder: ``config.json``, ``state.pt``, ``last/`` and ``best/`` (checkpoin
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from collections.abc import Callable
@@ -82,6 +83,10 @@ class TrainConfig:
         amp: bf16 autocast (about twice as fast on recent CPUs; GPUs too).
         augment: Apply the Table B1 augmentation.
         device: ``"auto"``, ``"cpu"`` or ``"cuda"``.
+        cosine: Decay each phase's learning rate along a half cosine, epoch by epoch, to a
+            hundredth of its start (off: constant, as in the paper).
+        cache: Keep streamed crops in memory after the first epoch
+            (:class:`twin.train.data.SyntheticChunks`).
         base: The checkpoint this run fine-tunes (recorded, not read here).
         input_hw_fixed: Network input (height, width) when it is given rather than scaled (a
             fine-tuning run keeps its base model's).
@@ -102,6 +107,8 @@ class TrainConfig:
     amp: bool = False
     augment: bool = True
     device: str = "auto"
+    cosine: bool = False
+    cache: bool = False
     base: str | None = None
     input_hw_fixed: list[int] | None = None
     notes: dict = field(default_factory=dict)
@@ -131,6 +138,16 @@ class TrainConfig:
     def phase(self, epoch: int) -> str:
         """``"head"`` or ``"all"``: the phase of an epoch."""
         return "head" if epoch < self.epochs_head else "all"
+
+    def lr(self, epoch: int) -> float:
+        """The learning rate of an epoch."""
+        head = epoch < self.epochs_head
+        base = self.lr_head if head else self.lr_all
+        if not self.cosine:
+            return base
+        n = self.epochs_head if head else self.epochs_all
+        i = epoch if head else epoch - self.epochs_head
+        return base * (0.01 + 0.99 * 0.5 * (1 + math.cos(math.pi * i / max(1, n))))
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -275,8 +292,7 @@ class Trainer:
     def _end_epoch(self, epoch: int, phase: str, seconds: float) -> None:
         s = self.state
         seen = max(1, s["train_seen"])
-        record = {"epoch": epoch + 1, "phase": phase,
-                  "lr": self.cfg.lr_head if phase == "head" else self.cfg.lr_all,
+        record = {"epoch": epoch + 1, "phase": phase, "lr": self.cfg.lr(epoch),
                   "train_loss": s["train_loss_sum"] / seen, "train_accuracy": s["train_correct"] / seen,
                   "train_crops": s["train_seen"], "seconds": round(seconds, 2),
                   "crops_per_s": round(s["train_seen"] / max(seconds, 1e-9), 1)}
@@ -321,6 +337,8 @@ class Trainer:
                     if self._optimizer_state is not None:
                         optimizer.load_state_dict(self._optimizer_state)
                         self._optimizer_state = None
+                for group in optimizer.param_groups:
+                    group["lr"] = cfg.lr(epoch)
                 while s["chunk"] < n_chunks:
                     k = s["chunk"]
                     t0 = time.perf_counter()
