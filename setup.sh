@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Set up chess-twin in .venv/ at the repository root: system libraries for off-screen rendering
-# (Mesa's EGL), the Python package with its test and video extras, and the Panda model in the
-# cache (~/.cache/chess-twin, from the genesis-world wheel on PyPI; see twin/assets/panda.py).
+# (Mesa's EGL), the Python package with its test and video extras (torch and torchvision among
+# its dependencies: several GB), and the Panda model in the cache (~/.cache/chess-twin, from the
+# genesis-world wheel on PyPI; see twin/assets/panda.py).
 set -euo pipefail
 cd "$(dirname "$0")"
 

@@ -5,14 +5,14 @@ For each key-square grid (3x3, 4x4), training set (d, d+r, d+rr) and epoch budge
 500+500, 1000+500, 1000+1000 epochs of head + all), the piece classifier trained on synthetic
 data (``--base``) is fine-tuned with :func:`twin.train.finetune.finetune` on the piece-square
 set rendered by ``twin datagen piece-square`` (a domain the synthetic set does not cover), and
-its best checkpoint is scored. On a CPU the budgets are cut (``--budgets``, default 5+5, 10+5,
-10+10) and the JSON says so. Runs already finished in ``--work`` are read, not redone.
+its best checkpoint is scored. On a CPU the budgets are cut to a fiftieth (``--budgets``,
+default 10+10, 20+10, 20+20) and the JSON says so. Runs already finished in ``--work`` are read, not redone.
 
 Writes ``benchmarks/results/table2.json`` and ``benchmarks/results/table2.md``.
 
 Run:
   python benchmarks/table2.py --data PIECE_SQUARE_DIR --game GAME_DIR --base CHECKPOINT \
-      --work /tmp/table2 [--budgets 5+5,10+5,10+10]
+      --work /tmp/table2 [--budgets 10+10,20+10,20+20]
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def main(argv=None) -> int:
     p.add_argument("--work", required=True, help="folder for the fine-tuning runs")
     p.add_argument("--budgets", default=None,
                    help="comma-separated HEAD+ALL budgets (default: the paper's on a GPU, "
-                   "5+5,10+5,10+10 on a CPU)")
+                   "a fiftieth of them, 10+10,20+10,20+20, on a CPU)")
     p.add_argument("--key-squares", default="3x3,4x4")
     p.add_argument("--train-sets", default="d,d+r,d+rr")
     p.add_argument("--seed", type=int, default=0)
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     gpu = torch.cuda.is_available()
     budgets = args.budgets.split(",") if args.budgets else (
-        list(PAPER_BUDGETS) if gpu else ["5+5", "10+5", "10+10"])
+        list(PAPER_BUDGETS) if gpu else ["10+10", "20+10", "20+20"])
     rows = []
     t_start = time.perf_counter()
     for keys in args.key_squares.split(","):

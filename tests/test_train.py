@@ -20,7 +20,7 @@ from twin.train import models
 from twin.train.checkpoint import Classifier, load_checkpoint, read_meta, save_checkpoint
 from twin.train.data import ArrayChunks, CropArrays, SyntheticChunks, load_split
 from twin.train.errors import (CheckpointError, PretrainedWeightsError, TrainingDataError,
-                               UnknownArchitectureError)
+                               TrainingDivergedError, UnknownArchitectureError)
 from twin.train.evaluate import predict_logits
 from twin.train.tasks import OCCUPANCY, PIECE, get_task
 from twin.train.trainer import STATE_FILE, TrainConfig, Trainer, parse_epochs
@@ -141,6 +141,18 @@ def test_training_lowers_the_loss_and_fits_a_tiny_set(tmp_path):
     assert len(metrics["history"]) == 14 and metrics["best"]["val_accuracy"] == 1.0
 
 
+def test_a_diverging_run_stops_with_a_clear_error_and_keeps_its_state(tmp_path):
+    data = _toy_arrays(3, (32, 32), 2)
+    cfg = TrainConfig(task="occupancy", arch="small_cnn", epochs_all=3, batch_size=6,
+                      augment=False, input_hw_fixed=[32, 32])
+    trainer = Trainer(cfg, tmp_path / "nan", ArrayChunks(data), data, progress=False)
+    with torch.no_grad():
+        trainer.model.fc.bias.fill_(float("nan"))
+    with pytest.raises(TrainingDivergedError, match="lower learning rate"):
+        trainer.run()
+    assert not (tmp_path / "nan" / STATE_FILE).exists()  # nothing half-trained was saved
+
+
 def test_head_phase_leaves_the_backbone_unchanged(tmp_path):
     data = _toy_arrays(3, (32, 32), 2)
     torch.manual_seed(0)
@@ -222,6 +234,25 @@ def test_resume_after_a_kill_ends_where_an_uninterrupted_run_ends(tiny, tmp_path
     hist_a = json.loads((tmp_path / "whole" / "metrics.json").read_text())["history"]
     hist_b = json.loads((tmp_path / "cut" / "metrics.json").read_text())["history"]
     assert [h["train_crops"] for h in hist_a] == [h["train_crops"] for h in hist_b]
+
+
+def test_resume_after_a_kill_at_the_end_of_the_head_phase(tmp_path):
+    data = _toy_arrays(3, (32, 32), 2)
+    cfg = TrainConfig(task="occupancy", arch="small_cnn", epochs_head=1, epochs_all=1,
+                      batch_size=6, input_hw_fixed=[32, 32])
+
+    class Killed(Exception):
+        pass
+
+    def kill(epoch, chunk):
+        raise Killed
+
+    with pytest.raises(Killed):
+        Trainer(cfg, tmp_path / "run", ArrayChunks(data), data, progress=False,
+                after_chunk=kill).run()
+    summary = Trainer(cfg, tmp_path / "run", ArrayChunks(data), data, resume=True,
+                      progress=False).run()
+    assert [h["phase"] for h in summary["history"]] == ["head", "all"]
 
 
 def test_streamed_crops_match_the_stored_labels(tiny):

@@ -35,6 +35,17 @@ class _Parser(argparse.ArgumentParser):
         raise TwinError(f"{sub}: {message}" if sub else message)
 
 
+def positive_int(text: str) -> int:
+    """argparse type: a whole number of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
 def add_panda_argument(parser: argparse.ArgumentParser) -> None:
     """Add the ``--panda DIR`` option that every scene-building subcommand takes."""
     parser.add_argument("--panda", metavar="DIR", default=None,

@@ -21,5 +21,13 @@ Modules, in the order a sample is made:
 * :mod:`~twin.datagen.reader`: streaming access, crops cut on read;
 * :mod:`~twin.datagen.stats`, :mod:`~twin.datagen.preview`, :mod:`~twin.datagen.export`: tools.
 
+The paper's real sets, for fine-tuning and testing:
+
+* :mod:`~twin.datagen.piece_square_protocol`: the supplement's 160-photo protocol as data
+  (layouts, rotations, names, subsets D / R / S, key-square splits);
+* :mod:`~twin.datagen.real_set`: renders it (and the game set G) in a domain the synthetic set
+  does not cover;
+* :mod:`~twin.datagen.photo_set`: reads such a folder, or a user's own photos, into crops.
+
 The layout of a data set is described in ``docs/datagen.md``.
 """

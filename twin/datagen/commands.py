@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import hashlib
 import json
 import os
 from pathlib import Path
 
+from twin.files import sha256_file
 from twin.errors import TwinError
 
 #: Defaults of a new data set (the paper's protocol: 5,000 positions at HD1080).
@@ -47,14 +47,6 @@ def _add_generate_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 def _requested(args: argparse.Namespace) -> dict:
     """Return the config values the user gave on the command line."""
     from twin.datagen.errors import PgnError
@@ -74,7 +66,7 @@ def _requested(args: argparse.Namespace) -> dict:
         if not pgn.is_file():
             raise PgnError(f"PGN file not found: {pgn}")
         given["pgn"] = str(pgn.resolve())
-        given["pgn_sha256"] = _sha256(pgn)
+        given["pgn_sha256"] = sha256_file(pgn)
     return given
 
 

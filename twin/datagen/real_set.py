@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import errno
 import fnmatch
-import hashlib
 import json
 import logging
 import math
@@ -52,6 +51,7 @@ from pathlib import Path
 import chess
 import numpy as np
 
+from twin.files import sha256_file
 from twin import config
 from twin.datagen import piece_square_protocol as protocol
 from twin.datagen.errors import DatagenError, DatasetDirError, DiskFullError, PgnError
@@ -484,14 +484,6 @@ def _write_json(path: Path, values) -> None:
     _write_atomic(path, (json.dumps(values, indent=1) + "\n").encode())
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 # ------------------------------------------------------------------------------------------
 # Rendering
 # ------------------------------------------------------------------------------------------
@@ -896,7 +888,7 @@ def render_game_set(out: str | os.PathLike, pgn: str | os.PathLike, games: Seque
     all_names = list(positions)
     names = select_names(all_names, images)
     folder = Path(out)
-    extra = {"pgn": str(path.resolve()), "pgn_sha256": _sha256(path),
+    extra = {"pgn": str(path.resolve()), "pgn_sha256": sha256_file(path),
              "games": [int(g) for g in dict.fromkeys(games)]}
     manifest = _prepare_folder(folder, _identity("game", width, height, seed, domain, extra),
                                argv, all_names, domain)

@@ -14,18 +14,8 @@ import argparse
 import json
 import math
 
-from twin.cli import add_panda_argument
+from twin.cli import add_panda_argument, positive_int as _positive_int
 from twin.errors import TwinError
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
 
 
 def _non_negative_float(text: str) -> float:
@@ -282,8 +272,7 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     geometry = image_geometry(image, camera, corners)
     recognizer = Recognizer(args.models, device=args.device)
     turn = None if args.turn is None else args.turn == "w"
-    reading = recognizer.read(image, geometry, previous=previous,
-                              turn=turn if previous is None or turn is not None else None)
+    reading = recognizer.read(image, geometry, previous=previous, turn=turn)
     out = reading.to_dict()
     if args.json:
         print(json.dumps(out, indent=2))

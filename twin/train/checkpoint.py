@@ -14,7 +14,6 @@ prediction on raw crops, the way recognition uses it.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from pathlib import Path
@@ -23,6 +22,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from twin.files import sha256_file
 from twin.train import models, transforms
 from twin.train.errors import CheckpointError
 from twin.train.tasks import crop_geometry, get_task
@@ -36,14 +36,6 @@ MODEL_FILE = "model.pt"
 META_FILE = "model.json"
 _REQUIRED = ("format", "version", "task", "arch", "classes", "input_hw", "normalization",
              "model_sha256")
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def save_checkpoint(folder: str | os.PathLike, model: nn.Module, meta: dict) -> Path:
@@ -75,7 +67,7 @@ def save_checkpoint(folder: str | os.PathLike, model: nn.Module, meta: dict) -> 
     state = {k: v.detach().cpu() for k, v in model.state_dict().items()}
     tmp_model = folder / (MODEL_FILE + ".tmp")
     torch.save(state, tmp_model)
-    full["model_sha256"] = _sha256(tmp_model)
+    full["model_sha256"] = sha256_file(tmp_model)
     tmp_meta = folder / (META_FILE + ".tmp")
     tmp_meta.write_text(json.dumps(full, indent=2, sort_keys=True))
     os.replace(tmp_model, folder / MODEL_FILE)
@@ -125,7 +117,7 @@ def load_checkpoint(folder: str | os.PathLike, device: str | torch.device = "cpu
     weights = folder / MODEL_FILE
     if not weights.is_file():
         raise CheckpointError(f"{weights} is missing")
-    if _sha256(weights) != meta["model_sha256"]:
+    if sha256_file(weights) != meta["model_sha256"]:
         raise CheckpointError(f"{weights} is corrupt: its SHA-256 differs from {META_FILE}'s")
     try:
         state = torch.load(weights, map_location="cpu", weights_only=True)

@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from twin.cli import positive_int as _positive_int
 from twin.errors import TwinError
 
 
@@ -16,16 +17,6 @@ def _epochs(text: str) -> tuple[int, int]:
         return parse_epochs(text)
     except TwinError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
 
 
 def _common(p: argparse.ArgumentParser) -> None:

@@ -17,3 +17,7 @@ class TrainingDataError(TwinError, ValueError):
 
 class PretrainedWeightsError(TwinError, OSError):
     """ImageNet weights that were asked for but cannot be had (no local file, no cache)."""
+
+
+class TrainingDivergedError(TwinError, ArithmeticError):
+    """The training loss became NaN or infinite (the run's last saved state is kept)."""

@@ -33,7 +33,7 @@ from torch import nn
 from twin.train import models
 from twin.train.checkpoint import save_checkpoint
 from twin.train.data import CropArrays, Prefetcher
-from twin.train.errors import CheckpointError, TrainingDataError
+from twin.train.errors import CheckpointError, TrainingDataError, TrainingDivergedError
 from twin.train.evaluate import draw_confusion, evaluate
 from twin.train.tasks import get_task
 from twin.train.transforms import TABLE_B1, augment, input_size, to_input
@@ -235,7 +235,9 @@ class Trainer:
             saved = torch.load(path, map_location="cpu", weights_only=True)
             self.model.load_state_dict(saved["model"])
             self.state = json.loads(saved["state_json"])
-            self._optimizer_state = saved["optimizer"]
+            # States written before the phase was recorded: the phase of the saved epoch.
+            phase = saved.get("optimizer_phase") or self.cfg.phase(self.state["epoch"])
+            self._optimizer_state = (phase, saved["optimizer"])
             if json.loads(saved["config_json"]) != json.loads(json.dumps(self.cfg.to_dict())):
                 raise CheckpointError(f"{path} was made with other settings: resume with the "
                                       f"run's own settings ({self.out / CONFIG_FILE})")
@@ -244,9 +246,9 @@ class Trainer:
         except Exception as exc:  # noqa: BLE001 - a truncated or foreign file
             raise CheckpointError(f"cannot resume from {path}: {exc}") from None
 
-    def _save_state(self, optimizer: torch.optim.Optimizer) -> None:
+    def _save_state(self, optimizer: torch.optim.Optimizer, phase: str) -> None:
         _atomic_torch_save({"model": {k: v.detach().cpu() for k, v in self.model.state_dict().items()},
-                            "optimizer": optimizer.state_dict(),
+                            "optimizer": optimizer.state_dict(), "optimizer_phase": phase,
                             "state_json": json.dumps(self.state),
                             "config_json": json.dumps(self.cfg.to_dict())},
                            self.out / STATE_FILE)
@@ -281,6 +283,13 @@ class Trainer:
             with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.cfg.amp):
                 logits = self.model(x)
             loss = F.cross_entropy(logits.float(), y)
+            if not torch.isfinite(loss):
+                raise TrainingDivergedError(
+                    f"the training loss is {float(loss.detach())} in epoch {self.state['epoch'] + 1}, chunk "
+                    f"{self.state['chunk'] + 1}: the state of the last chunk is kept in "
+                    f"{self.out / STATE_FILE}; "
+                    + ("bf16 autocast (--amp) is the likely cause: run without it"
+                       if self.cfg.amp else "try a lower learning rate"))
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
@@ -335,7 +344,9 @@ class Trainer:
                     phase = cfg.phase(epoch)
                     optimizer = self._optimizer(phase)
                     if self._optimizer_state is not None:
-                        optimizer.load_state_dict(self._optimizer_state)
+                        saved_phase, saved = self._optimizer_state
+                        if saved_phase == phase:  # a kill at a phase's end saved the old one's
+                            optimizer.load_state_dict(saved)
                         self._optimizer_state = None
                 for group in optimizer.param_groups:
                     group["lr"] = cfg.lr(epoch)
@@ -360,7 +371,7 @@ class Trainer:
                     if s["chunk"] == n_chunks:
                         self._end_epoch(epoch, phase, s["epoch_seconds"])
                         s["epoch"], s["chunk"] = epoch + 1, 0
-                    self._save_state(optimizer)
+                    self._save_state(optimizer, phase)
                     if self.after_chunk is not None:
                         self.after_chunk(epoch, k)
                     if s["chunk"] == 0:
