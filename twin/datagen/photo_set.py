@@ -50,7 +50,7 @@ from twin.datagen.errors import DatagenError
 from twin.datagen.piece_square_protocol import SubImage
 from twin.errors import TwinError
 from twin.perception import crops as _crops
-from twin.perception.projection import BoardImageGeometry, project_board
+from twin.perception.projection import BoardImageGeometry, geometry_from_homography, project_board
 
 __all__ = ["PhotoSet", "PhotoSetError", "TASKS", "MARKER_CAPTURES", "MIN_MARKERS",
            "CAMERA_FILE", "geometry_from_markers"]
@@ -488,29 +488,6 @@ class PhotoSet:
         return out
 
 
-def _geometry_from_homography(H: np.ndarray) -> BoardImageGeometry:
-    """The board geometry of a board-plane (x, y) -> pixel homography (as project_board's)."""
-    import cv2
-
-    from twin import board_geometry
-    from twin.perception import markers
-
-    def apply(points: np.ndarray) -> np.ndarray:
-        pts = np.asarray(points, float)[..., :2].reshape(-1, 1, 2)
-        return cv2.perspectiveTransform(pts, H).reshape(np.asarray(points).shape[:-1] + (2,))
-
-    grid_px = apply(board_geometry.grid_points_board())
-    corners_px = np.stack([grid_px[0, 0], grid_px[8, 0], grid_px[8, 8], grid_px[0, 8]])
-    files, ranks = np.meshgrid(np.arange(8), np.arange(8), indexing="xy")
-    f, r = files.ravel(), ranks.ravel()
-    squares_px = np.stack([grid_px[f, r], grid_px[f + 1, r], grid_px[f + 1, r + 1],
-                           grid_px[f, r + 1]], axis=1)
-    markers_px = {mid: apply(board_geometry.marker_corners_board(mid))
-                  for mid in markers.BOARD_MARKER_IDS}
-    return BoardImageGeometry(grid_px=grid_px, corners_px=corners_px, squares_px=squares_px,
-                              markers_px=markers_px, all_in_front=True)
-
-
 def geometry_from_markers(detections: dict[int, np.ndarray], K: np.ndarray | None = None,
                           width: int = 1920) -> BoardImageGeometry:
     """Fit the board plane to detected marker corners and return its image geometry.
@@ -557,7 +534,7 @@ def geometry_from_markers(detections: dict[int, np.ndarray], K: np.ndarray | Non
         H, _ = cv2.findHomography(obj[:, :2], img, 0)
         if H is None:
             raise InconsistentMarkersError("no homography fits the marker corners")
-        geometry = _geometry_from_homography(H)
+        geometry = geometry_from_homography(H)
     fitted = np.concatenate([geometry.markers_px[mid] for mid in ids])
     rms = float(np.sqrt(np.mean(np.sum((fitted - img) ** 2, axis=1))))
     tolerance = FIT_TOLERANCE_PX * width / 1920

@@ -12,7 +12,7 @@ works in a camera view (a fitted board seen from the ready or side views) calls
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import cv2
 import numpy as np
@@ -344,6 +344,31 @@ def board_geometry_in_view(
     return geometry
 
 
+def geometry_from_homography(H: np.ndarray) -> BoardImageGeometry:
+    """Return the board geometry of a board-plane (x, y) -> pixel homography.
+
+    Grid, squares and markers are mapped as :func:`project_board` projects them; for an ideal
+    pinhole camera the two agree exactly (the board is a plane).
+    """
+    H = np.asarray(H, dtype=np.float64)
+
+    def apply(points: np.ndarray) -> np.ndarray:
+        pts = np.asarray(points, np.float64)[..., :2]
+        return cv2.perspectiveTransform(pts.reshape(-1, 1, 2), H).reshape(pts.shape)
+
+    grid_px = apply(board_geometry.grid_points_board())
+    corners_px = np.stack([grid_px[0, 0], grid_px[8, 0], grid_px[8, 8], grid_px[0, 8]])
+    files, ranks = np.meshgrid(np.arange(8), np.arange(8), indexing="xy")
+    f, r = files.ravel(), ranks.ravel()
+    squares_px = np.stack(
+        [grid_px[f, r], grid_px[f + 1, r], grid_px[f + 1, r + 1], grid_px[f, r + 1]], axis=1
+    )
+    markers_px = {mid: apply(board_geometry.marker_corners_board(mid))
+                  for mid in sorted(config.MARKER_IDS.values())}
+    return BoardImageGeometry(grid_px=grid_px, corners_px=corners_px, squares_px=squares_px,
+                              markers_px=markers_px, all_in_front=True)
+
+
 def geometry_from_corners(corners_px: np.ndarray) -> BoardImageGeometry:
     """Return the board geometry of an image from its four labelled playing-area corners.
 
@@ -364,11 +389,4 @@ def geometry_from_corners(corners_px: np.ndarray) -> BoardImageGeometry:
     H, _ = cv2.findHomography(board, corners)
     if H is None or abs(np.linalg.det(H)) < 1e-12:
         raise ValueError("the four corners do not span a board (three on a line?)")
-    grid = board_geometry.grid_points_board().reshape(-1, 1, 2).astype(np.float64)
-    grid_px = cv2.perspectiveTransform(grid, H).reshape(9, 9, 2)
-    files, ranks = np.meshgrid(np.arange(8), np.arange(8), indexing="xy")
-    f, r = files.ravel(), ranks.ravel()
-    squares_px = np.stack(
-        [grid_px[f, r], grid_px[f + 1, r], grid_px[f + 1, r + 1], grid_px[f, r + 1]], axis=1
-    )
-    return BoardImageGeometry(grid_px=grid_px, corners_px=corners.copy(), squares_px=squares_px)
+    return replace(geometry_from_homography(H), corners_px=corners.copy())
