@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -47,28 +45,14 @@ DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "localize.json"
 
 
 def machine_info() -> dict:
-    """Return the platform, CPU count, GL back end and library versions."""
+    """Return the machine (:func:`twin.machine.machine_info`) and the library versions."""
     import cv2
     import mujoco
 
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {
-        "platform": platform.platform(),
-        "python": sys.version.split()[0],
-        "cpu": cpu,
-        "cpu_count": os.cpu_count(),
-        "MUJOCO_GL": os.environ.get("MUJOCO_GL"),
-        "mujoco": mujoco.__version__,
-        "opencv": cv2.__version__,
-        "numpy": np.__version__,
-    }
+    from twin.machine import machine_info as machine
+
+    return {**machine(), "mujoco": mujoco.__version__, "opencv": cv2.__version__,
+            "numpy": np.__version__}
 
 
 def _stats(values: list[float]) -> dict:

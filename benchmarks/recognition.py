@@ -25,8 +25,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -46,27 +44,18 @@ DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "recognition.json"
 
 
 def machine_info() -> dict:
+    """Return the machine (:func:`twin.machine.machine_info`) and torch's facts."""
     import torch
 
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"platform": platform.platform(), "cpu": cpu, "cpu_count": os.cpu_count(),
-            "load_average_1m": round(os.getloadavg()[0], 2), "python": sys.version.split()[0],
-            "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
+    from twin.machine import machine_info as machine
+
+    return {**machine(), "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
             "cuda": torch.cuda.get_device_name(0) if torch.cuda.is_available() else None}
 
 
 def train_models(args) -> None:
     """Train both classifiers into ``args.models`` (each resumable on its own)."""
-    from twin.train.data import SyntheticChunks, load_split
-    from twin.train.tasks import get_task
-    from twin.train.trainer import TrainConfig, Trainer, parse_epochs
+    from twin.train.trainer import TrainConfig, parse_epochs, train_on_dataset
 
     for task, arch, epochs, max_train in (
             ("occupancy", args.arch_occupancy or args.arch, args.epochs_occupancy,
@@ -81,11 +70,7 @@ def train_models(args) -> None:
                           lr_head=1e-3, lr_all=args.lr, amp=args.amp, seed=args.seed,
                           notes={"data": str(args.data), "max_train": max_train,
                                  "max_val": args.max_val})
-        t = get_task(task)
-        chunks = SyntheticChunks(args.data, "train", t, cfg.input_hw(), cfg.chunk_images,
-                                 cfg.seed, max_train)
-        val = load_split(args.data, "val", t, cfg.input_hw(), args.max_val)
-        Trainer(cfg, out, chunks, val, resume=(out / "state.pt").exists()).run()
+        train_on_dataset(cfg, out, resume=(out / "state.pt").exists())
 
 
 def _training_record(run: Path) -> dict:

@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -40,6 +38,7 @@ def _acc(r: dict | None) -> float | None:
 def main(argv=None) -> int:
     import torch
 
+    from twin.machine import machine_info
     from twin.train.finetune import finetune
     from twin.train.trainer import parse_epochs
 
@@ -94,9 +93,7 @@ def main(argv=None) -> int:
         "data": {"piece_square": str(args.data), "game": args.game},
         "paper_best": PAPER_BEST,
         "seconds": round(time.perf_counter() - t_start, 1),
-        "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(),
-                    "load_average_1m": round(os.getloadavg()[0], 2),
-                    "torch": torch.__version__,
+        "machine": {**machine_info(), "torch": torch.__version__,
                     "cuda": torch.cuda.get_device_name(0) if gpu else None},
     }
     path = Path(args.out)

@@ -53,7 +53,7 @@ from twin.perception import crops as _crops
 from twin.perception.projection import BoardImageGeometry, geometry_from_homography, project_board
 
 __all__ = ["PhotoSet", "PhotoSetError", "TASKS", "MARKER_CAPTURES", "MIN_MARKERS",
-           "CAMERA_FILE", "geometry_from_markers"]
+           "CAMERA_FILE", "camera_matrices", "board_pose", "geometry_from_markers"]
 
 #: The two classifier tasks and their crop shapes (H, W, 3).
 TASKS = {"occupancy": (_crops.OCCUPANCY_CROP_PX, _crops.OCCUPANCY_CROP_PX, 3),
@@ -86,9 +86,18 @@ def _read_json(path: Path, what: str):
         raise PhotoSetError(f"cannot read {what} {path}: {exc}") from None
 
 
-def _camera_matrices(values, where: str, need_T: bool = True
-                     ) -> tuple[np.ndarray, np.ndarray | None, tuple[int, int] | None]:
-    """Return (K, T_world_cam or None, (width, height) or None) of a camera record."""
+def camera_matrices(values, where: str, need_T: bool = True
+                    ) -> tuple[np.ndarray, np.ndarray | None, tuple[int, int] | None]:
+    """Return (K, T_world_cam or None, (width, height) or None) of a camera record.
+
+    Args:
+        values: The record (``K``; ``T_world_cam``; optionally ``width`` and ``height``).
+        where: Where it came from, for the error message.
+        need_T: Whether ``T_world_cam`` is required.
+
+    Raises:
+        PhotoSetError: A missing or malformed field, named with ``where``.
+    """
     if not isinstance(values, dict):
         raise PhotoSetError(f"{where}: a camera must be an object with K (and T_world_cam)")
     try:
@@ -113,10 +122,20 @@ def _camera_matrices(values, where: str, need_T: bool = True
     return K, T, size
 
 
-def _board_pose(values, where: str) -> config.BoardPose:
+def board_pose(values, where: str) -> config.BoardPose:
+    """Return the board pose of a record: ``{x, y, yaw, z}`` or ``[x, y, yaw(, z)]`` (m, rad).
+
+    Raises:
+        PhotoSetError: Anything else, named with ``where``.
+    """
     try:
-        return config.BoardPose(x=float(values["x"]), y=float(values["y"]),
-                                yaw=float(values["yaw"]), z=float(values["z"]))
+        if isinstance(values, dict):
+            return config.BoardPose(x=float(values["x"]), y=float(values["y"]),
+                                    yaw=float(values["yaw"]), z=float(values["z"]))
+        x, y, yaw, *z = (float(v) for v in values)
+        if len(z) > 1:
+            raise ValueError
+        return config.BoardPose(x=x, y=y, yaw=yaw, **({"z": z[0]} if z else {}))
     except (KeyError, TypeError, ValueError):
         raise PhotoSetError(f"{where}: board_pose must hold x, y, yaw, z (m, rad)") from None
 
@@ -225,11 +244,11 @@ class PhotoSet:
             path = self.folder / CAMERA_FILE
             if not path.is_file():
                 return None
-            return _camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
+            return camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
         if isinstance(camera, dict):
-            return _camera_matrices(camera, "camera argument", need_T=False)
+            return camera_matrices(camera, "camera argument", need_T=False)
         path = Path(camera)
-        return _camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
+        return camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
 
     def image_names(self) -> list[str]:
         """Return the names of the labelled photos present in the folder, sorted."""
@@ -356,11 +375,11 @@ class PhotoSet:
         record = self._cameras.get(name)
         if record is not None:
             where = f"{self.folder / _CAMERAS} [{name}]"
-            K, T, size = _camera_matrices(record, where)
+            K, T, size = camera_matrices(record, where)
             if "board_pose" not in record:
                 raise PhotoSetError(f"{where}: the record has no board_pose")
             self._check_size(name, size, image)
-            geometry = project_board(_board_pose(record["board_pose"], where), K, T)
+            geometry = project_board(board_pose(record["board_pose"], where), K, T)
         else:
             K, size = (None, None) if self._camera is None else (self._camera[0], self._camera[2])
             image = self._check_size(name, size, image, load=True)

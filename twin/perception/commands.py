@@ -217,7 +217,6 @@ def image_geometry(image, camera: dict | None, corners=None):
     """
     import numpy as np
 
-    from twin import config
     from twin.perception.projection import geometry_from_corners, project_board
 
     if corners is not None:
@@ -227,26 +226,14 @@ def image_geometry(image, camera: dict | None, corners=None):
             raise TwinError(f"corners: {exc}") from None
     if camera is None:
         raise TwinError("give --camera (K, with T_world_cam and board_pose if known) or --corners")
-    try:
-        K = np.asarray(camera["K"], dtype=float).reshape(3, 3)
-    except (KeyError, TypeError, ValueError):
-        raise TwinError("the camera file needs K (3x3)") from None
-    pose = camera.get("board_pose")
+    from twin.datagen.photo_set import board_pose, camera_matrices, geometry_from_markers
+
+    pose = camera.get("board_pose") if isinstance(camera, dict) else None
+    K, T, _ = camera_matrices(camera, "the camera file", need_T=pose is not None)
     if pose is not None:
-        try:
-            T = np.asarray(camera["T_world_cam"], dtype=float).reshape(4, 4)
-            if isinstance(pose, dict):
-                pose = config.BoardPose(**pose)
-            else:
-                x, y, yaw, *z = (float(v) for v in pose)
-                pose = config.BoardPose(x=x, y=y, yaw=yaw, **({"z": z[0]} if z else {}))
-        except (KeyError, TypeError, ValueError):
-            raise TwinError("a camera file with board_pose needs T_world_cam (4x4) and the pose "
-                            "as [x, y, yaw(, z)] or {x, y, yaw, z}") from None
-        return project_board(pose, K, T)
+        return project_board(board_pose(pose, "the camera file"), K, T)
     # No board pose: fit the board to the markers this image shows (at least three), through
     # the camera's intrinsics; the same fit reads a user's own photos (twin.datagen.photo_set).
-    from twin.datagen.photo_set import geometry_from_markers
     from twin.perception.markers import detect_markers
 
     return geometry_from_markers(detect_markers(image), K, image.shape[1])

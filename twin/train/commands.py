@@ -90,9 +90,7 @@ def _print(summary: dict, as_json: bool, lines: list[str]) -> None:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from twin.train.data import SyntheticChunks, load_split
-    from twin.train.tasks import get_task
-    from twin.train.trainer import CONFIG_FILE, TrainConfig, Trainer
+    from twin.train.trainer import CONFIG_FILE, TrainConfig, train_on_dataset
 
     head, all_ = args.epochs
     cfg = TrainConfig(task=args.task, arch=args.arch, epochs_head=head, epochs_all=all_,
@@ -105,13 +103,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     saved = Path(args.out) / CONFIG_FILE
     if args.resume and saved.is_file():
         cfg = TrainConfig.from_dict(json.loads(saved.read_text()))
-    task = get_task(cfg.task)
-    notes = cfg.notes
-    chunks = SyntheticChunks(notes["data"], "train", task, cfg.input_hw(), cfg.chunk_images,
-                             cfg.seed, notes.get("max_train"), cache=cfg.cache)
-    val = load_split(notes["data"], "val", task, cfg.input_hw(), notes.get("max_val"))
-    summary = Trainer(cfg, args.out, chunks, val, resume=args.resume,
-                      progress=not args.no_progress).run()
+    summary = train_on_dataset(cfg, args.out, resume=args.resume, progress=not args.no_progress)
     best = summary["best"]
     _print(summary, args.json, [
         f"{cfg.task} {cfg.arch}: {len(summary['history'])} epochs, {summary['seconds_training']:.0f} s "

@@ -111,23 +111,23 @@ def finetune(data: str | os.PathLike, base: str | os.PathLike, out: str | os.Pat
                       cosine=cosine,
                       device=device, base=str(base), input_hw_fixed=list(input_hw),
                       notes={"data": str(data), "key_squares": key_squares, "train_set": train_set})
+    test_arrays = photo_arrays(photos, split.test, task, input_hw)
+    # The base model as it is, before training changes it in place.
+    before = evaluate(model, test_arrays, classes) if len(test_arrays) else None
     out = Path(out)
-    summary = Trainer(cfg, out, ArrayChunks(train_arrays), val_arrays, base_model=model,
-                      resume=resume, progress=progress).run()
-    best, _ = load_checkpoint(out / "best", summary["device"])
+    trainer = Trainer(cfg, out, ArrayChunks(train_arrays), val_arrays, base_model=model,
+                      resume=resume, progress=progress)
+    summary = trainer.run()
+    best = trainer.best_model
     results = {
         "base": str(base), "data": str(data), "task": task, "arch": meta["arch"],
         "key_squares": key_squares, "train_set": train_set, "epochs": list(epochs),
-        "sizes": {"train": len(train_arrays), "val": len(val_arrays)},
+        "sizes": {"train": len(train_arrays), "val": len(val_arrays), "test": len(test_arrays)},
         "best_epoch": summary["best"]["epoch"] if summary["best"] else None,
         "seconds_training": summary["seconds_training"],
+        "test_before": None if before is None else {k: v for k, v in before.items()
+                                                    if k not in ("pred", "confusion")},
     }
-    test_arrays = photo_arrays(photos, split.test, task, input_hw)
-    results["sizes"]["test"] = len(test_arrays)
-    base_model, _ = load_checkpoint(base, summary["device"])
-    before = evaluate(base_model, test_arrays, classes, summary["device"]) if len(test_arrays) else None
-    results["test_before"] = None if before is None else {k: v for k, v in before.items()
-                                                          if k not in ("pred", "confusion")}
     results["test"] = _score(best, test_arrays, classes, summary["device"], "test", out)
     s_arrays = photo_arrays(photos, protocol.subset_s(), task, input_hw)
     results["sizes"]["S"] = len(s_arrays)

@@ -31,14 +31,14 @@ import torch.nn.functional as F
 from torch import nn
 
 from twin.train import models
-from twin.train.checkpoint import save_checkpoint
-from twin.train.data import CropArrays, Prefetcher
+from twin.train.checkpoint import load_checkpoint, save_checkpoint
+from twin.train.data import CropArrays, Prefetcher, SyntheticChunks, load_split
 from twin.train.errors import CheckpointError, TrainingDataError, TrainingDivergedError
 from twin.train.evaluate import draw_confusion, evaluate
 from twin.train.tasks import get_task
 from twin.train.transforms import TABLE_B1, augment, input_size, to_input
 
-__all__ = ["TrainConfig", "parse_epochs", "Trainer", "train", "STATE_FILE"]
+__all__ = ["TrainConfig", "parse_epochs", "Trainer", "train", "train_on_dataset", "STATE_FILE"]
 
 STATE_FILE = "state.pt"
 CONFIG_FILE = "config.json"
@@ -225,6 +225,8 @@ class Trainer:
                       "train_loss_sum": 0.0, "train_correct": 0, "train_seen": 0,
                       "epoch_seconds": 0.0}
         self._optimizer_state = None
+        #: The best checkpoint's model, loaded when :meth:`run` ends.
+        self.best_model: nn.Module | None = None
         if resume and state_path.exists():
             self._load_state(state_path)
         _atomic_json(cfg.to_dict(), self.out / CONFIG_FILE)
@@ -385,10 +387,9 @@ class Trainer:
                    "seconds_this_run": round(time.perf_counter() - started, 1),
                    "seconds_training": round(sum(h["seconds"] for h in s["history"]), 1),
                    "input_hw": list(cfg.input_hw()), "device": str(self.device)}
+        self.best_model, _ = load_checkpoint(self.out / "best", self.device)
         if self.val is not None and len(self.val):
-            from twin.train.checkpoint import load_checkpoint
-            best_model, _ = load_checkpoint(self.out / "best", self.device)
-            ev = evaluate(best_model, self.val, self.task.classes, self.device, cfg.amp)
+            ev = evaluate(self.best_model, self.val, self.task.classes, self.device, cfg.amp)
             draw_confusion(np.array(ev["confusion"]), self.task.classes,
                            self.out / "confusion_val.png", f"{cfg.task} {cfg.arch} (validation)")
             summary["val"] = {k: v for k, v in ev.items() if k != "pred"}
@@ -401,3 +402,22 @@ def train(cfg: TrainConfig, out: str | os.PathLike, train_chunks, val: CropArray
     """Run :class:`Trainer` (see there) and return its summary."""
     return Trainer(cfg, out, train_chunks, val, **kwargs).run()
 
+
+def train_on_dataset(cfg: TrainConfig, out: str | os.PathLike, *, resume: bool = False,
+                     progress: bool = True) -> dict:
+    """Train on a ``twin datagen`` folder: its train split streamed, its val split held.
+
+    The folder and the image limits are the run's notes: ``data``, and optionally ``max_train``
+    and ``max_val`` (the first images of each split).
+
+    Returns:
+        The :class:`Trainer` summary.
+    """
+    notes = cfg.notes
+    if "data" not in notes:
+        raise TrainingDataError("the run's notes name no data set folder ('data')")
+    task, hw = get_task(cfg.task), cfg.input_hw()
+    chunks = SyntheticChunks(notes["data"], "train", task, hw, cfg.chunk_images, cfg.seed,
+                             notes.get("max_train"), cache=cfg.cache)
+    val = load_split(notes["data"], "val", task, hw, notes.get("max_val"))
+    return Trainer(cfg, out, chunks, val, resume=resume, progress=progress).run()
