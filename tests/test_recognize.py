@@ -35,15 +35,17 @@ class _Stub:
             piece = self.board.piece_at(sq)
             if self.task == "occupancy":
                 out[row, int(piece is not None)] = 1.0
+            elif piece is None:  # asked about an empty square: no opinion
+                out[row] = 1.0 / 12
             else:
                 out[row, self.classes.index(piece.symbol())] = 0.9
                 out[row, (self.classes.index(piece.symbol()) + 1) % 12] = 0.1
         return out
 
 
-def _stub_recognizer(monkeypatch, placement: str) -> Recognizer:
+def _stub_recognizer(monkeypatch, placement: str, decode: str = "argmax") -> Recognizer:
     rec = Recognizer.__new__(Recognizer)
-    rec.threshold = 0.5
+    rec.threshold, rec.decode = 0.5, decode
     occ, pce = _Stub("occupancy", placement), _Stub("piece", placement)
     rec.occupancy, rec.piece = occ, pce
     from twin.perception import crops
@@ -78,6 +80,35 @@ def test_reading_a_valid_start_position(monkeypatch):
     assert d["fen"] == chess.STARTING_FEN
     assert d["squares"]["e1"]["pieces"]["K"] == pytest.approx(0.9)
     assert "pieces" not in d["squares"]["e4"]
+
+
+def test_valid_decoding_classifies_every_square_and_mends_a_second_king(monkeypatch):
+    rec = _stub_recognizer(monkeypatch, "4k3/8/8/8/8/8/8/3KK3", decode="valid")
+    pce = rec.piece
+    base = pce.answer
+
+    def answer(squares):  # d1 is a queen whose crown reads as a king's cross
+        out = base(squares)
+        for row, sq in enumerate(squares):
+            if sq == chess.D1:
+                out[row] = 0.0
+                out[row, PIECE_CLASSES.index("K")], out[row, PIECE_CLASSES.index("Q")] = 0.6, 0.4
+        return out
+
+    pce.predict_proba = answer
+    reading = rec.read(IMAGE, None)
+    assert sorted(rec._state["piece_squares"]) == list(range(64))
+    assert reading.recognition.placement_fen == "4k3/8/8/8/8/8/8/3QK3"
+    assert reading.outcome == "ok"
+    rec.decode = "argmax"
+    assert rec.read(IMAGE, None).outcome == "retry"  # two white kings
+
+
+def test_an_unknown_decoder_is_named():
+    from twin.errors import RecognitionInputError
+
+    with pytest.raises(RecognitionInputError, match="decoder"):
+        Recognizer("nowhere", decode="beam")
 
 
 def test_no_king_is_a_retry(monkeypatch):

@@ -16,6 +16,7 @@ import math
 
 from twin.cli import add_panda_argument, positive_int as _positive_int
 from twin.errors import TwinError
+from twin.perception.decode import DECODERS
 
 
 def _non_negative_float(text: str) -> float:
@@ -186,6 +187,9 @@ def _register_recognize(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--turn", choices=("w", "b"), default=None,
                    help="side to move without --previous-fen (default w)")
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
+    p.add_argument("--decode", choices=DECODERS, default="argmax",
+                   help="argmax: each square on its own (chesscog); valid: the most probable "
+                        "placement with one king a side and reachable material")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_cmd_recognize)
 
@@ -257,7 +261,7 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
 
         previous = parse_fen(args.previous_fen)
     geometry = image_geometry(image, camera, corners)
-    recognizer = Recognizer(args.models, device=args.device)
+    recognizer = Recognizer(args.models, device=args.device, decode=args.decode)
     turn = None if args.turn is None else args.turn == "w"
     reading = recognizer.read(image, geometry, previous=previous, turn=turn)
     out = reading.to_dict()

@@ -35,6 +35,7 @@ __all__ = [
     "piece_to_class",
     "class_index",
     "assemble_placement",
+    "probability_array",
 ]
 
 #: The 12 piece classes of the twin's piece classifier, as FEN symbols (sorted: white first).
@@ -110,7 +111,12 @@ class Recognition:
         return [int(s) for s in order[:count]]
 
 
-def _probabilities(name: str, values: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+def probability_array(name: str, values: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """Return ``values`` as a float array of ``shape`` holding probabilities.
+
+    Raises:
+        RecognitionInputError: Another shape, non-finite values, or values outside [0, 1].
+    """
     array = np.asarray(values, dtype=float)
     if array.shape != shape:
         raise RecognitionInputError(f"{name} must have shape {shape}, got {array.shape}")
@@ -149,8 +155,8 @@ def assemble_placement(
         raise RecognitionInputError(f"repeated piece classes in {tuple(classes)}")
     if not 0.0 <= threshold <= 1.0:
         raise RecognitionInputError(f"threshold must be in [0, 1], got {threshold}")
-    p_occ = _probabilities("occupancy", occupancy, (64,))
-    p_cls = _probabilities("pieces", pieces, (64, len(class_pieces)))
+    p_occ = probability_array("occupancy", occupancy, (64,))
+    p_cls = probability_array("pieces", pieces, (64, len(class_pieces)))
 
     occupied = p_occ > threshold
     best = np.argmax(p_cls, axis=1)

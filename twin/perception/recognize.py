@@ -4,7 +4,10 @@ the two-step legality check.
 The squares are cut with :mod:`twin.perception.crops`, the functions the training data was cut
 with; the occupancy classifier sees all 64 squares in one batch, the piece classifier the
 occupied ones in another (chesscog's two stages). :func:`twin.perception.fen.assemble_placement`
-turns the probabilities into a placement; :mod:`twin.perception.legality` checks it (step 1: a
+turns the probabilities into a placement square by square (``decode="argmax"``, chesscog's way),
+or :func:`twin.perception.decode.decode_valid_placement` into the most probable placement with
+one king a side and reachable material (``decode="valid"``; the piece classifier then sees all
+64 squares); :mod:`twin.perception.legality` checks it (step 1: a
 valid position, else :class:`~twin.perception.legality.Retry`; step 2, given the previous
 position: the legal move that explains the change, else :class:`~twin.perception.legality.Halt`).
 
@@ -24,6 +27,7 @@ import numpy as np
 
 from twin.errors import RecognitionInputError
 from twin.perception import crops, legality
+from twin.perception.decode import DECODERS, decode_valid_placement
 from twin.perception.fen import DEFAULT_THRESHOLD, Recognition, assemble_placement
 from twin.perception.projection import BoardImageGeometry
 
@@ -116,18 +120,25 @@ class Recognizer:
         models_dir: Folder with ``occupancy`` and ``piece`` checkpoints (see the module doc).
         occupancy, piece: Checkpoint folders given one by one (override ``models_dir``).
         device: ``"auto"``, ``"cpu"`` or ``"cuda"``.
-        threshold: Occupancy probability above which a square is occupied.
+        threshold: Occupancy probability above which a square is occupied (``"argmax"``).
+        decode: ``"argmax"``, each square on its own (chesscog), or ``"valid"``, the most
+            probable placement a game can reach (:mod:`twin.perception.decode`).
 
     Raises:
         twin.train.errors.CheckpointError: A checkpoint is missing or corrupt, or of the wrong task.
+        RecognitionInputError: An unknown decoder.
     """
 
     def __init__(self, models_dir: str | os.PathLike | None = None, *,
                  occupancy: str | os.PathLike | None = None,
                  piece: str | os.PathLike | None = None,
-                 device: str = "auto", threshold: float = DEFAULT_THRESHOLD):
+                 device: str = "auto", threshold: float = DEFAULT_THRESHOLD,
+                 decode: str = "argmax"):
         from twin.train.checkpoint import Classifier
         from twin.train.errors import CheckpointError
+
+        if decode not in DECODERS:
+            raise RecognitionInputError(f"unknown decoder {decode!r}: use one of {DECODERS}")
 
         if models_dir is None and (occupancy is None or piece is None):
             raise CheckpointError("give a models folder, or both an occupancy and a piece checkpoint")
@@ -139,6 +150,7 @@ class Recognizer:
             if clf.task != task:
                 raise CheckpointError(f"{clf.folder} is a {clf.task} checkpoint, not {task}")
         self.threshold = threshold
+        self.decode = decode
 
     def classify(self, image: np.ndarray, geometry: BoardImageGeometry
                  ) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
@@ -149,8 +161,9 @@ class Recognizer:
             geometry: The board in this image.
 
         Returns:
-            (64,) occupancy probabilities, (64, 12) piece probabilities (zero rows on empty
-            squares), and the seconds per stage.
+            (64,) occupancy probabilities, (64, 12) piece probabilities (zero rows on squares
+            the occupancy classifier calls empty, unless ``decode="valid"``, which classifies
+            every square), and the seconds per stage.
         """
         image = np.asarray(image)
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
@@ -161,7 +174,8 @@ class Recognizer:
         t1 = time.perf_counter()
         p_occ = self.occupancy.predict_proba(occ_crops)[:, self.occupancy.classes.index("occupied")]
         t2 = time.perf_counter()
-        occupied = np.flatnonzero(p_occ > self.threshold)
+        occupied = (np.arange(64) if self.decode == "valid"
+                    else np.flatnonzero(p_occ > self.threshold))
         p_piece = np.zeros((64, len(self.piece.classes)), np.float64)
         if len(occupied):
             piece_crops = crops.piece_crops(image, geometry, occupied.tolist())
@@ -186,8 +200,12 @@ class Recognizer:
         """
         t0 = time.perf_counter()
         p_occ, p_piece, seconds = self.classify(image, geometry)
-        recognition = assemble_placement(p_occ, np.clip(p_piece, 0.0, 1.0),
-                                         threshold=self.threshold, classes=self.piece.classes)
+        p_piece = np.clip(p_piece, 0.0, 1.0)
+        if self.decode == "valid":
+            recognition = decode_valid_placement(p_occ, p_piece, classes=self.piece.classes)
+        else:
+            recognition = assemble_placement(p_occ, p_piece, threshold=self.threshold,
+                                             classes=self.piece.classes)
         if previous is None:
             board = legality.placement_to_board(recognition.placement_fen,
                                                 turn=chess.WHITE if turn is None else turn)
