@@ -52,3 +52,8 @@ class BoardNotInViewError(TwinError, RuntimeError):
 class RecognitionInputError(TwinError, ValueError):
     """Recognition input that cannot be read: an unparsable piece placement, or probability
     arrays of the wrong shape or with values outside [0, 1]."""
+
+
+class CameraRecordError(TwinError, ValueError):
+    """A camera record (``K``, ``T_world_cam``, ``board_pose``) with a missing or malformed field;
+    the message names the file or argument it came from."""

@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 from twin.datagen import piece_square_protocol as protocol
-from twin.datagen.photo_set import PhotoSet, PhotoSetError, geometry_from_markers
+from twin.datagen.photo_set import PhotoSet, PhotoSetError
+from twin.perception.marker_fit import geometry_from_markers
 from twin.datagen.piece_square_protocol import SubImage
 from twin.datagen.real_set import render_game_set, render_piece_square
 from twin.errors import MarkersNotFoundError, TwinError

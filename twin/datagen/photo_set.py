@@ -16,7 +16,8 @@ folder has ``positions.json``, else ``"piece-square"`` if it has photos named by
 1. ``cameras.json`` (photo name -> ``K``, ``T_world_cam``, ``board_pose``, as rendered): the
    board is projected through the recorded camera (:func:`twin.perception.projection.project_board`);
 2. the board's ArUco markers (:func:`twin.perception.markers.detect_markers`): the board plane
-   is fitted to the corners of every marker found (at least :data:`MIN_MARKERS` of the four), by
+   is fitted to the corners of every marker found
+   (:func:`twin.perception.marker_fit.geometry_from_markers`, at least three of the four), by
    ``cv2.solvePnP`` through the camera intrinsics ``K`` when a camera is known (the ``camera``
    argument, or ``camera.json`` in the folder), else by a plane-to-image homography, and the
    grid is projected with :func:`~twin.perception.projection.project_board`'s geometry. By
@@ -28,10 +29,8 @@ folder has ``positions.json``, else ``"piece-square"`` if it has photos named by
 3. otherwise a clear error naming the photo: :class:`twin.errors.MarkersNotFoundError`
    (too few markers), :class:`PhotoSetError` (a photo that disagrees with the set's board).
 
-The robot's own localization (:func:`twin.perception.localize.localize_board`: one pose per
-marker, averaged, a flat board fitted in the world) is built for its high vertical view; from the
-low recognition view its per-marker depths are centimetres off (board corners 6 px off at
-1920 x 1080, most fits rejected by its height check), hence the joint fit of all corners here.
+Why a joint fit of all corners and not the robot's own localization: see
+:mod:`twin.perception.marker_fit`. Camera records are read by :mod:`twin.perception.camera_record`.
 """
 
 from __future__ import annotations
@@ -48,24 +47,22 @@ from twin import config
 from twin.datagen import piece_square_protocol as protocol
 from twin.datagen.errors import DatagenError
 from twin.datagen.piece_square_protocol import SubImage
-from twin.errors import TwinError
+from twin.errors import CameraRecordError, TwinError
+from twin.perception import camera_record
 from twin.perception import crops as _crops
-from twin.perception.projection import BoardImageGeometry, geometry_from_homography, project_board
+from twin.perception.marker_fit import geometry_from_markers, marker_deviation
+from twin.perception.projection import BoardImageGeometry, project_board
 
-__all__ = ["PhotoSet", "PhotoSetError", "TASKS", "MARKER_CAPTURES", "MIN_MARKERS",
-           "CAMERA_FILE", "camera_matrices", "board_pose", "geometry_from_markers"]
+__all__ = ["PhotoSet", "PhotoSetError", "TASKS", "MARKER_CAPTURES", "SET_TOLERANCE_PX",
+           "CAMERA_FILE"]
 
 #: The two classifier tasks and their crop shapes (H, W, 3).
 TASKS = {"occupancy": (_crops.OCCUPANCY_CROP_PX, _crops.OCCUPANCY_CROP_PX, 3),
          "piece": (_crops.PIECE_CROP_SIZE[1], _crops.PIECE_CROP_SIZE[0], 3)}
 #: Photos each marker is taken from when one pose serves all photos (the robot averages 5).
 MARKER_CAPTURES = 5
-#: Fewest markers a board fit uses.
-MIN_MARKERS = 3
 #: Largest mean distance (px at 1920 px width) of a photo's markers from the set's fitted board.
 SET_TOLERANCE_PX = 3.0
-#: Largest rms reprojection error (px at 1920 px width) of a marker fit.
-FIT_TOLERANCE_PX = 3.0
 #: A folder's camera shared by all photos (``K`` and ``T_world_cam``).
 CAMERA_FILE = "camera.json"
 _CAMERAS = "cameras.json"
@@ -79,65 +76,27 @@ class PhotoSetError(DatagenError, ValueError):
     way to find the board in a photo."""
 
 
+def camera_matrices(values, where: str, need_T: bool = True):
+    """:func:`twin.perception.camera_record.camera_matrices`, its errors as :class:`PhotoSetError`."""
+    try:
+        return camera_record.camera_matrices(values, where, need_T)
+    except CameraRecordError as exc:
+        raise PhotoSetError(str(exc)) from None
+
+
+def board_pose(values, where: str) -> config.BoardPose:
+    """:func:`twin.perception.camera_record.board_pose`, its errors as :class:`PhotoSetError`."""
+    try:
+        return camera_record.board_pose(values, where)
+    except CameraRecordError as exc:
+        raise PhotoSetError(str(exc)) from None
+
+
 def _read_json(path: Path, what: str):
     try:
         return json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         raise PhotoSetError(f"cannot read {what} {path}: {exc}") from None
-
-
-def camera_matrices(values, where: str, need_T: bool = True
-                    ) -> tuple[np.ndarray, np.ndarray | None, tuple[int, int] | None]:
-    """Return (K, T_world_cam or None, (width, height) or None) of a camera record.
-
-    Args:
-        values: The record (``K``; ``T_world_cam``; optionally ``width`` and ``height``).
-        where: Where it came from, for the error message.
-        need_T: Whether ``T_world_cam`` is required.
-
-    Raises:
-        PhotoSetError: A missing or malformed field, named with ``where``.
-    """
-    if not isinstance(values, dict):
-        raise PhotoSetError(f"{where}: a camera must be an object with K (and T_world_cam)")
-    try:
-        K = np.asarray(values["K"], dtype=float)
-        T = np.asarray(values["T_world_cam"], dtype=float) if (need_T or "T_world_cam" in values) \
-            else None
-    except KeyError as exc:
-        raise PhotoSetError(f"{where}: the camera has no {exc.args[0]}") from None
-    except (TypeError, ValueError):
-        raise PhotoSetError(f"{where}: K and T_world_cam must be numbers") from None
-    if K.shape != (3, 3) or not np.all(np.isfinite(K)):
-        raise PhotoSetError(f"{where}: K must be a finite 3x3 matrix, got shape {K.shape}")
-    if T is not None and (T.shape != (4, 4) or not np.all(np.isfinite(T))):
-        raise PhotoSetError(f"{where}: T_world_cam must be a finite 4x4 matrix, got shape "
-                            f"{T.shape}")
-    size = None
-    if "width" in values and "height" in values:
-        try:
-            size = (int(values["width"]), int(values["height"]))
-        except (TypeError, ValueError):
-            raise PhotoSetError(f"{where}: width and height must be whole numbers") from None
-    return K, T, size
-
-
-def board_pose(values, where: str) -> config.BoardPose:
-    """Return the board pose of a record: ``{x, y, yaw, z}`` or ``[x, y, yaw(, z)]`` (m, rad).
-
-    Raises:
-        PhotoSetError: Anything else, named with ``where``.
-    """
-    try:
-        if isinstance(values, dict):
-            return config.BoardPose(x=float(values["x"]), y=float(values["y"]),
-                                    yaw=float(values["yaw"]), z=float(values["z"]))
-        x, y, yaw, *z = (float(v) for v in values)
-        if len(z) > 1:
-            raise ValueError
-        return config.BoardPose(x=x, y=y, yaw=yaw, **({"z": z[0]} if z else {}))
-    except (KeyError, TypeError, ValueError):
-        raise PhotoSetError(f"{where}: board_pose must hold x, y, yaw, z (m, rad)") from None
 
 
 class PhotoSet:
@@ -455,13 +414,13 @@ class PhotoSet:
             photos = [n for n, d in found.items() if d]
             geometry = fit(photos)
             # Refit without the photos that disagree (a moved camera or board among them).
-            agree = [n for n in photos if _deviation(found[n], geometry) <= tolerance]
+            agree = [n for n in photos if marker_deviation(found[n], geometry) <= tolerance]
             if agree and len(agree) < len(photos):
                 geometry = fit(agree)
             self._set_geometry = geometry
         own = self._detect(name, image)
         if own:
-            error = _deviation(own, self._set_geometry)
+            error = marker_deviation(own, self._set_geometry)
             if error > tolerance:
                 raise PhotoSetError(
                     f"{self.folder / name}: its markers lie {error:.1f} px from the board fitted "
@@ -505,68 +464,6 @@ class PhotoSet:
                 for i in indices:
                     out[i] = _crops.piece_crop(top, subimages[i].square, subimages[i].shift)
         return out
-
-
-def geometry_from_markers(detections: dict[int, np.ndarray], K: np.ndarray | None = None,
-                          width: int = 1920) -> BoardImageGeometry:
-    """Fit the board plane to detected marker corners and return its image geometry.
-
-    Args:
-        detections: Marker id -> (4, 2) corner pixels (:func:`twin.perception.markers.detect_markers`).
-        K: Camera intrinsics: the board's pose is solved by ``cv2.solvePnP`` (planar IPPE, then
-            Levenberg-Marquardt) and projected by :func:`project_board`; None: a homography of
-            the board plane (exact for an ideal pinhole, no intrinsics needed).
-        width: Image width (px), which scales :data:`FIT_TOLERANCE_PX`.
-
-    Raises:
-        twin.errors.MarkersNotFoundError: Fewer than :data:`MIN_MARKERS` markers.
-        twin.errors.InconsistentMarkersError: The fit leaves a reprojection error above
-            :data:`FIT_TOLERANCE_PX` (scaled to the width).
-    """
-    import cv2
-
-    from twin import board_geometry
-    from twin.errors import InconsistentMarkersError, MarkersNotFoundError
-    from twin.perception import markers
-    from twin.perception.projection import invert_transform, make_transform
-
-    ids = [mid for mid in markers.BOARD_MARKER_IDS if mid in detections]
-    if len(ids) < MIN_MARKERS:
-        corner = {mid: c for c, mid in config.MARKER_IDS.items()}
-        missing = ", ".join(f"{mid} ({corner[mid]})" for mid in markers.BOARD_MARKER_IDS
-                            if mid not in detections)
-        raise MarkersNotFoundError(f"board markers not found: id {missing} (the fit needs "
-                                   f"{MIN_MARKERS} of the 4)")
-    obj = np.concatenate([board_geometry.marker_corners_board(mid) for mid in ids])
-    img = np.concatenate([np.asarray(detections[mid], float).reshape(4, 2) for mid in ids])
-    if K is not None:
-        K = np.asarray(K, float)
-        ok, rvec, tvec = cv2.solvePnP(obj, img, K, None, flags=cv2.SOLVEPNP_IPPE)
-        if not ok:
-            raise InconsistentMarkersError("solvePnP failed on the marker corners")
-        rvec, tvec = cv2.solvePnPRefineLM(obj, img, K, None, rvec, tvec)
-        T_cam_board = make_transform(cv2.Rodrigues(rvec)[0], tvec.ravel())
-        # The board frame as the world (board pose zero): the camera's pose in it.
-        geometry = project_board(config.BoardPose(x=0.0, y=0.0, yaw=0.0, z=0.0), K,
-                                 invert_transform(T_cam_board))
-    else:
-        H, _ = cv2.findHomography(obj[:, :2], img, 0)
-        if H is None:
-            raise InconsistentMarkersError("no homography fits the marker corners")
-        geometry = geometry_from_homography(H)
-    fitted = np.concatenate([geometry.markers_px[mid] for mid in ids])
-    rms = float(np.sqrt(np.mean(np.sum((fitted - img) ** 2, axis=1))))
-    tolerance = FIT_TOLERANCE_PX * width / 1920
-    if not np.isfinite(rms) or rms > tolerance:
-        raise InconsistentMarkersError(f"the markers fit no flat board of the known size (rms "
-                                       f"{rms:.2f} px, more than {tolerance:.2f} px)")
-    return geometry
-
-
-def _deviation(detections: dict[int, np.ndarray], geometry: BoardImageGeometry) -> float:
-    """Mean distance (px) of detected marker corners from a geometry's markers."""
-    return float(np.mean([np.linalg.norm(c - geometry.markers_px[mid], axis=1)
-                          for mid, c in detections.items()]))
 
 
 def _symbol(piece: chess.Piece | None) -> str:

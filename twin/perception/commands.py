@@ -230,7 +230,8 @@ def image_geometry(image, camera: dict | None, corners=None):
             raise TwinError(f"corners: {exc}") from None
     if camera is None:
         raise TwinError("give --camera (K, with T_world_cam and board_pose if known) or --corners")
-    from twin.datagen.photo_set import board_pose, camera_matrices, geometry_from_markers
+    from twin.perception.camera_record import board_pose, camera_matrices
+    from twin.perception.marker_fit import geometry_from_markers
 
     pose = camera.get("board_pose") if isinstance(camera, dict) else None
     K, T, _ = camera_matrices(camera, "the camera file", need_T=pose is not None)
