@@ -7,3 +7,29 @@ augmentation), :mod:`~twin.train.data` (crops streamed from the shards), :mod:`~
 :mod:`~twin.train.evaluate` (accuracy, confusion matrix), :mod:`~twin.train.finetune` (the
 supplement's protocol), :mod:`~twin.train.commands` (``twin train``, ``twin finetune``).
 """
+
+import sys as _sys
+
+
+def _keep_triton_off_mesa_llvm() -> None:
+    """Stop torch from loading triton into a process that has already rendered through Mesa.
+
+    Off-screen rendering on a CPU (``MUJOCO_GL=egl`` on Mesa's llvmpipe) loads Mesa's libLLVM;
+    triton, which torchvision's import pulls in, carries another LLVM, and loading it next to
+    Mesa's crashes the process (segmentation fault). A CPU run never needs triton (it compiles GPU
+    kernels, and the twin does not use ``torch.compile``), so when libLLVM is already mapped,
+    ``import triton`` is made to fail and torch goes on without it. A process that imports torch
+    before it renders, or renders through a GPU driver, is left alone.
+    """
+    if "triton" in _sys.modules:
+        return
+    try:
+        with open("/proc/self/maps") as f:
+            mapped = f.read()
+    except OSError:  # not Linux: no Mesa LLVM clash known
+        return
+    if "libLLVM" in mapped:
+        _sys.modules["triton"] = None  # ``import triton`` now raises ImportError
+
+
+_keep_triton_off_mesa_llvm()
