@@ -4,12 +4,16 @@ Reads trained classifiers (``twin train`` outputs, or trains them first with ``-
 recognizes every image of a synthetic data set's test split as the robot would: crops cut with
 :mod:`twin.perception.crops` from the image and its board geometry (the labelled corners of the
 data set, i.e. the true board pose projected through the true camera), occupancy on 64 squares
-and pieces on the occupied ones, each in one batch. Reports
+and pieces on the occupied ones, each in one batch. Every board is read with each decoder of
+:mod:`twin.perception.decode`: ``argmax`` (each square on its own, chesscog's way) and ``valid``
+(the most probable placement with one king a side and reachable material; the piece classifier
+then sees all 64 squares). Reports, per decoder,
 
 * per-square accuracy and boards without error (targets 99.8 % and 95 %; chesscog: 99.77 % and
   93.86 % on its synthetic test set), with the errors broken down by kind;
 * seconds per board for recognition (crops + both classifiers; decoding the image file is not
   counted), mean and 95th percentile (target: under 0.5 s on this CPU with the fast models);
+* the same without the hidden pieces (less than a quarter visible), and where those stand;
 * the architectures, their input sizes, their training time and settings, and the machine.
 
 Writes ``benchmarks/results/recognition.json``; with ``--label`` several model sets (the fast
@@ -24,6 +28,7 @@ Run:
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import sys
 import time
@@ -87,66 +92,97 @@ def _training_record(run: Path) -> dict:
             "device": summary.get("device")}
 
 
+class _Score:
+    """Per-square and per-board tallies of one decoder over the test boards."""
+
+    def __init__(self):
+        self.squares = self.correct = self.boards = self.clean = 0
+        self.seen_squares = self.seen_correct = self.seen_clean = 0
+        self.errors = {"empty_as_occupied": 0, "occupied_as_empty": 0, "wrong_piece": 0}
+        self.outcomes = {"ok": 0, "retry": 0, "halt": 0}
+        self.times: list[float] = []
+
+    def add(self, truth, reading, hidden: np.ndarray, seconds: float) -> None:
+        import chess
+
+        got = reading.recognition.board()
+        wrong = wrong_seen = 0
+        for sq in chess.SQUARES:
+            a, b = truth.piece_at(sq), got.piece_at(sq)
+            self.seen_squares += not hidden[sq]
+            if a == b:
+                self.seen_correct += not hidden[sq]
+                continue
+            wrong += 1
+            wrong_seen += not hidden[sq]
+            kind = ("empty_as_occupied" if a is None else "occupied_as_empty" if b is None
+                    else "wrong_piece")
+            self.errors[kind] += 1
+        self.squares += 64
+        self.correct += 64 - wrong
+        self.boards += 1
+        self.clean += wrong == 0
+        self.seen_clean += wrong_seen == 0
+        self.outcomes[reading.outcome] += 1
+        self.times.append(seconds)
+
+    def figures(self) -> dict:
+        t = np.array(self.times[1:] if len(self.times) > 1 else self.times)  # first: warm-up
+        per_square, boards = self.correct / self.squares, self.clean / self.boards
+        return {
+            "per_square_accuracy": per_square, "boards_without_error": boards,
+            "square_errors": self.errors, "legality_outcomes": self.outcomes,
+            "without_hidden_pieces": {
+                "per_square_accuracy": self.seen_correct / max(1, self.seen_squares),
+                "boards_without_error": self.seen_clean / max(1, self.boards)},
+            "seconds_per_board": {"mean": float(t.mean()), "p95": float(np.percentile(t, 95)),
+                                  "max": float(t.max())},
+            "targets_met": {"per_square": per_square >= TARGET_SQUARE,
+                            "boards": boards >= TARGET_BOARD,
+                            "seconds": float(t.mean()) <= TARGET_SECONDS},
+        }
+
+
 def evaluate(args) -> dict:
-    """Recognize the test split; return the figures."""
+    """Recognize the test split with each decoder; return the figures."""
     import chess
 
     from twin.datagen.reader import SyntheticDataset
+    from twin.perception.decode import DECODERS
     from twin.perception.recognize import Recognizer, find_checkpoint
 
-    rec = Recognizer(args.models, device=args.device)
-    squares = correct = boards = clean = 0
-    seen_squares = seen_correct = seen_clean = hidden = 0
-    errors = {"empty_as_occupied": 0, "occupied_as_empty": 0, "wrong_piece": 0}
-    times, outcomes = [], {"ok": 0, "retry": 0, "halt": 0}
+    base = Recognizer(args.models, device=args.device)
+    recognizers = {}
+    for name in DECODERS:  # one pair of classifiers, read with each decoder
+        recognizers[name] = copy.copy(base)
+        recognizers[name].decode = name
+    scores = {name: _Score() for name in DECODERS}
+    hidden_total, hidden_by_file = 0, [0] * 8
     with SyntheticDataset(args.data, split="test") as ds:
         n = len(ds) if args.max_test is None else min(len(ds), args.max_test)
         for i in range(n):
             sample = ds[i]
             image, geometry = sample.image(), sample.geometry()
-            t0 = time.perf_counter()
-            reading = rec.read(image, geometry, turn=sample.white_to_move)
-            times.append(time.perf_counter() - t0)
             truth = chess.Board(sample.fen)
-            got = reading.recognition.board()
             visibility = np.asarray(sample.row["visibility"], float)
-            wrong = wrong_seen = 0
-            for sq in chess.SQUARES:
-                a, b = truth.piece_at(sq), got.piece_at(sq)
-                is_hidden = a is not None and not visibility[sq] >= VISIBLE_MIN
-                hidden += is_hidden
-                seen_squares += not is_hidden
-                if a == b:
-                    seen_correct += not is_hidden
-                    continue
-                wrong += 1
-                wrong_seen += not is_hidden
-                if a is None:
-                    errors["empty_as_occupied"] += 1
-                elif b is None:
-                    errors["occupied_as_empty"] += 1
-                else:
-                    errors["wrong_piece"] += 1
-            squares += 64
-            correct += 64 - wrong
-            boards += 1
-            clean += wrong == 0
-            seen_clean += wrong_seen == 0
-            outcomes[reading.outcome] += 1
+            hidden = np.array([truth.piece_at(sq) is not None and not visibility[sq] >= VISIBLE_MIN
+                               for sq in chess.SQUARES])
+            hidden_total += int(hidden.sum())
+            for sq in np.flatnonzero(hidden):
+                hidden_by_file[chess.square_file(int(sq))] += 1
+            for name, rec in recognizers.items():
+                t0 = time.perf_counter()
+                reading = rec.read(image, geometry, turn=sample.white_to_move)
+                scores[name].add(truth, reading, hidden, time.perf_counter() - t0)
             if (i + 1) % 50 == 0:
-                print(f"  {i + 1}/{n} boards: {correct / squares:.4%} squares, "
-                      f"{clean / boards:.2%} boards", flush=True)
-    t = np.array(times[1:] if len(times) > 1 else times)  # the first includes warm-up
+                print(f"  {i + 1}/{n} boards: " + "; ".join(
+                    f"{name} {s.correct / s.squares:.4%} squares, {s.clean / s.boards:.2%} boards"
+                    for name, s in scores.items()), flush=True)
     return {
-        "test_boards": boards, "test_squares": squares,
-        "per_square_accuracy": correct / squares, "boards_without_error": clean / boards,
-        "square_errors": errors, "legality_outcomes": outcomes,
-        "without_hidden_pieces": {
-            "visible_min": VISIBLE_MIN, "hidden_pieces": hidden,
-            "per_square_accuracy": seen_correct / max(1, seen_squares),
-            "boards_without_error": seen_clean / max(1, boards)},
-        "seconds_per_board": {"mean": float(t.mean()), "p95": float(np.percentile(t, 95)),
-                              "max": float(t.max())},
+        "test_boards": n, "test_squares": 64 * n,
+        "decoders": {name: s.figures() for name, s in scores.items()},
+        "hidden_pieces": {"visible_min": VISIBLE_MIN, "count": hidden_total,
+                          "by_file": dict(zip("abcdefgh", hidden_by_file))},
         "models": {task: {**_training_record(Path(args.models) / task),
                           "checkpoint": str(find_checkpoint(args.models, task))}
                    for task in ("occupancy", "piece")},
@@ -182,10 +218,7 @@ def main(argv=None) -> int:
     figures["note"] = args.note
     figures["targets"] = {"per_square_accuracy_min": TARGET_SQUARE,
                           "boards_without_error_min": TARGET_BOARD,
-                          "seconds_per_board_max": TARGET_SECONDS,
-                          "met": {"per_square": figures["per_square_accuracy"] >= TARGET_SQUARE,
-                                  "boards": figures["boards_without_error"] >= TARGET_BOARD,
-                                  "seconds": figures["seconds_per_board"]["mean"] <= TARGET_SECONDS}}
+                          "seconds_per_board_max": TARGET_SECONDS}
     figures["machine"] = machine_info()
     with open(Path(args.data) / "manifest.json") as f:
         manifest = json.load(f)
@@ -199,14 +232,14 @@ def main(argv=None) -> int:
     existing["chesscog"] = {"per_square_accuracy": 0.9977, "boards_without_error": 0.9386,
                             "seconds_per_board_cpu": 2.1, "seconds_per_board_gpu": 0.35}
     out.write_text(json.dumps(existing, indent=2))
-    f = figures
-    print(f"{args.label}: per square {f['per_square_accuracy']:.4%} (target {TARGET_SQUARE:.1%}), "
-          f"boards without error {f['boards_without_error']:.2%} (target {TARGET_BOARD:.0%}), "
-          f"{f['seconds_per_board']['mean']:.3f} s per board (target < {TARGET_SECONDS} s); "
-          f"without the {f['without_hidden_pieces']['hidden_pieces']} hidden pieces: "
-          f"{f['without_hidden_pieces']['per_square_accuracy']:.4%} per square, "
-          f"{f['without_hidden_pieces']['boards_without_error']:.2%} boards; "
-          f"{f['test_boards']} test boards -> {out}")
+    for name, f in figures["decoders"].items():
+        print(f"{args.label}, {name}: per square {f['per_square_accuracy']:.4%} (target "
+              f"{TARGET_SQUARE:.1%}), boards without error {f['boards_without_error']:.2%} "
+              f"(target {TARGET_BOARD:.0%}), {f['seconds_per_board']['mean']:.3f} s per board "
+              f"(target < {TARGET_SECONDS} s); without the {figures['hidden_pieces']['count']} "
+              f"hidden pieces: {f['without_hidden_pieces']['per_square_accuracy']:.4%} per square, "
+              f"{f['without_hidden_pieces']['boards_without_error']:.2%} boards")
+    print(f"{figures['test_boards']} test boards -> {out}")
     return 0
 
 
