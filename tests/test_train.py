@@ -315,13 +315,16 @@ def test_cached_chunks_cut_each_image_once(tiny, monkeypatch):
     chunks.close()
 
 
-def test_training_imports_after_software_rendering(tmp_path):
+@pytest.mark.parametrize("first", ["", "import twin.train.tasks\n"],
+                         ids=["render-first", "twin.train-imported-before-the-render"])
+def test_training_imports_after_software_rendering(first):
     # Mesa's llvmpipe (MUJOCO_GL=egl on a CPU) and triton each carry an LLVM; importing torchvision
-    # after a render used to crash the process. A fresh process renders first, then trains a step.
+    # after a render used to crash the process. A fresh process renders, then trains a step.
+    import os
     import subprocess
     import sys
 
-    script = (
+    script = first + (
         "import mujoco\n"
         "m = mujoco.MjModel.from_xml_string(\"<mujoco><worldbody><geom size='1'/></worldbody></mujoco>\")\n"
         "r = mujoco.Renderer(m, 32, 32); d = mujoco.MjData(m); r.update_scene(d); r.render()\n"
@@ -330,7 +333,7 @@ def test_training_imports_after_software_rendering(tmp_path):
         "model = build_model('small_cnn', 2)\n"
         "model(torch.randn(2, 3, 48, 48)).sum().backward()\n"
         "print('trained after rendering')\n")
-    env = {**__import__("os").environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
+    env = {**os.environ, "MUJOCO_GL": "egl", "OMP_NUM_THREADS": "1"}
     done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
                           timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]

@@ -11,7 +11,7 @@ supplement's protocol), :mod:`~twin.train.commands` (``twin train``, ``twin fine
 import sys as _sys
 
 
-def _keep_triton_off_mesa_llvm() -> None:
+def keep_triton_off_mesa_llvm() -> None:
     """Stop torch from loading triton into a process that has already rendered through Mesa.
 
     Off-screen rendering on a CPU (``MUJOCO_GL=egl`` on Mesa's llvmpipe) loads Mesa's libLLVM;
@@ -32,4 +32,4 @@ def _keep_triton_off_mesa_llvm() -> None:
         _sys.modules["triton"] = None  # ``import triton`` now raises ImportError
 
 
-_keep_triton_off_mesa_llvm()
+keep_triton_off_mesa_llvm()

@@ -21,8 +21,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-import torchvision
-from torch import nn
+
+from twin.train import keep_triton_off_mesa_llvm
+
+keep_triton_off_mesa_llvm()  # again here: twin.train may have been imported before a render
+import torchvision  # noqa: E402
+from torch import nn  # noqa: E402
 
 from twin.train.errors import PretrainedWeightsError, UnknownArchitectureError
 from twin.train.tasks import ARCHITECTURE_NAMES
