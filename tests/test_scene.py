@@ -1,5 +1,7 @@
 """The scene: markers in the hover view, pieces in the ready view, settling, reach, export."""
 
+import itertools
+
 import chess
 import mujoco
 import numpy as np
@@ -9,7 +11,7 @@ from twin import board_geometry, config
 from twin.assets.board import aruco_dictionary
 from twin.robot.ik import pose_matrix, solve_site_pose
 from twin.scenes import robot, views
-from twin.scenes.builder import SceneConfig, build_scene, export_scene, piece_body_name
+from twin.scenes.builder import PANDA_PREFIX, SceneConfig, build_scene, export_scene, piece_body_name
 from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
 
 import cv2
@@ -143,3 +145,35 @@ def test_unknown_view_is_a_typed_error(start_scene):
 
     with SceneRenderer(start_scene) as renderer, pytest.raises(UnknownViewError, match="nope"):
         renderer.render("nope", 64, 36)
+
+
+@pytest.mark.parametrize("view", views.ROBOT_VIEWS)
+def test_the_robot_views_see_every_square_clear_of_the_arm(view):
+    """With the arm in a view's pose, nothing of the robot (its finger above all) stands between
+    the camera and a king-tall column on any square: each ray reaches the column unobstructed.
+
+    The camera sits inside the hand's mesh (invisible from within), so the hand body itself is
+    left out of the rays; the fingers are bodies of their own."""
+    scene = build_scene(SceneConfig(fen=EMPTY_FEN, arm_pose=view, reserve=False))
+    m, d = scene.model, scene.data
+    mujoco.mj_forward(m, d)
+    eye = d.cam_xpos[m.camera(view).id].copy()
+    hand = m.body(PANDA_PREFIX + "hand").id
+    pose = scene.config.board_pose
+    king_height, king_width = config.PIECE_DIMENSIONS[chess.KING]
+    # The column's axis and its outline, a king's width, at four heights.
+    around = [(0.0, 0.0)] + [(king_width / 2 * np.cos(a), king_width / 2 * np.sin(a))
+                             for a in np.linspace(0, 2 * np.pi, 8, endpoint=False)]
+    geom = np.zeros(1, np.int32)
+    blocked = []
+    for square in chess.SQUARES:
+        base = board_geometry.square_centre_world(square, pose)
+        for (dx, dy), height in itertools.product(around, np.linspace(0.01, king_height, 4)):
+            point = base + [dx, dy, height]
+            ray = point - eye
+            dist = float(np.linalg.norm(ray))
+            hit = mujoco.mj_ray(m, d, eye, ray / dist, None, 1, hand, geom)
+            if 0 <= hit < dist - 1e-3:
+                blocked.append(f"{chess.square_name(square)} at {height * 1000:.0f} mm by "
+                               f"{m.body(m.geom_bodyid[geom[0]]).name}")
+    assert not blocked, f"{view}: " + "; ".join(blocked[:8])

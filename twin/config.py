@@ -92,8 +92,9 @@ CARTESIAN_VELOCITY_LIMIT = 1.7  # m/s (SPEC)
 # --------------------------------------------------------------------------------------------
 # Scene layout (twin defaults; the paper gives none of these)
 # --------------------------------------------------------------------------------------------
-TABLE_SIZE = (1.6, 1.2)  # m, table top (x, y)
-TABLE_CENTRE_Y = 0.35  # m
+# The table top fills every robot view, even jittered (so the room below it is never drawn).
+TABLE_SIZE = (2.0, 1.6)  # m, table top (x, y)
+TABLE_CENTRE_Y = 0.45  # m
 CAPTURE_BOX_CENTRE = (0.36, 0.30)  # m, world (x, y): right of the board, as seen by the robot
 CAPTURE_BOX_SIZE = (0.16, 0.20, 0.05)  # m, outer (x, y, height)
 RESERVE_CENTRE = (-0.34, 0.30)  # m, world (x, y): spare pieces for promotions, left of the board
@@ -102,11 +103,14 @@ HOVER_CAMERA_HEIGHT = 0.60  # m above the board surface
 # ... and shifted this far along +x (image right): the gripper's finger shows at the right edge
 # of the hand camera's image, so the board is kept towards the left, clear of it.
 HOVER_CAMERA_SHIFT_X = 0.05  # m
-# Ready view: the camera low, on the robot's side of the board, looking at the board centre.
-READY_CAMERA_POSITION = (0.0, 0.12, 0.50)  # m, world
-READY_CAMERA_TARGET = (0.0, 0.42, 0.0)  # m, world (a little beyond the board centre)
-# Side views for re-capture: the ready camera moved this far along x (left / right).
-SIDE_VIEW_OFFSET = 0.12  # m
+# Ready view: the camera low, on the robot's side of the board, looking at the board. Like the
+# hover view it stands to the right of the board (+x), so that the board lies in the left part
+# of the image, clear of the finger at its right edge (centred, the finger hid h-file pieces).
+READY_CAMERA_POSITION = (0.08, 0.12, 0.50)  # m, world
+READY_CAMERA_TARGET = (0.08, 0.42, 0.0)  # m, world (a little beyond the board centre)
+# Side views for re-capture: the ready camera moved this far along x (left / right), still
+# looking at the ready view's target; further, the finger reaches the h-file again.
+SIDE_VIEW_OFFSET = 0.05  # m
 
 
 @dataclass(frozen=True)

@@ -260,8 +260,16 @@ def test_photos_without_markers_or_off_the_set_are_clear_errors(ps_folder, tmp_p
     assert np.abs(ps.geometry(PHOTOS[0]).grid_px - truth.geometry(PHOTOS[0]).grid_px).max() < 1.0
     with pytest.raises(PhotoSetError, match="the camera or the board moved"):
         ps.geometry(PHOTOS[2])
-    assert np.abs(PhotoSet(moved, markers="image").geometry(PHOTOS[2]).grid_px
-                  - truth.geometry(PHOTOS[2]).grid_px - [12, 0]).max() < 2.0
+    # Fitted on its own markers, a moved photo is found where it is: here one of the start
+    # layout, for in the ready view the pieces of a shifted layout's rank 8 hide the far markers.
+    alone = _copy_photos(ps_folder, tmp_path / "alone", PHOTOS)
+    image = cv2.imread(str(alone / PHOTOS[1]))
+    cv2.imwrite(str(alone / PHOTOS[1]), np.roll(image, 12, axis=1))
+    own_markers = PhotoSet(alone, markers="image")
+    assert np.abs(own_markers.geometry(PHOTOS[1]).grid_px
+                  - truth.geometry(PHOTOS[1]).grid_px - [12, 0]).max() < 2.0
+    with pytest.raises(MarkersNotFoundError, match=r"id 3 \(h8\), 4 \(a8\)"):
+        own_markers.geometry(PHOTOS[2])
     with_cam = PhotoSet(moved, camera={"K": np.eye(3).tolist(), "width": 64, "height": 64})
     with pytest.raises(PhotoSetError, match="960x540 px but its camera is for 64x64"):
         with_cam.geometry(PHOTOS[0])

@@ -44,7 +44,7 @@ def test_what_each_view_leaves_out(start_scene):
             renderer.render(view, *SIZE)
             left_out[view] = renderer.last_occlusion
     # The robot's views look down at the board: the table top fills them.
-    for view in ("ready", "hover", "hand"):
+    for view in ("ready", "hover", "hand", "side_left", "side_right"):
         assert left_out[view] == Occlusion(under_table=True, sky=True)
     # The overview sees the floor beyond the table: the room is drawn.
     assert not left_out["overview"].under_table

@@ -23,6 +23,8 @@ from twin.scenes import robot
 ROBOT_VIEWS = ("hover", "ready", "side_left", "side_right")
 #: All views a scene renders: the robot views, the hand camera as it is, and one for people.
 VIEWS = ROBOT_VIEWS + ("hand", "overview")
+#: The re-capture views: the ready view moved sideways.
+SIDE_VIEWS = ("side_left", "side_right")
 
 
 def look_at(position: np.ndarray, target: np.ndarray, up: np.ndarray = np.array([0.0, 0.0, 1.0])) -> np.ndarray:
@@ -73,7 +75,10 @@ IK_SEEDS = (
 def _view_arm_qpos(view: str, model_dir: str | None) -> tuple[float, ...]:
     model = robot.kinematic_model(model_dir)
     error: UnreachablePoseError | None = None
-    for seed in IK_SEEDS:
+    seeds = IK_SEEDS
+    if view in SIDE_VIEWS:  # the arm moved a little from its ready pose: start from there
+        seeds = (_view_arm_qpos("ready", model_dir),) + IK_SEEDS
+    for seed in seeds:
         q0 = np.zeros(model.nq)
         q0[:7] = seed
         try:
