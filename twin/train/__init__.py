@@ -3,7 +3,8 @@
 Modules: :mod:`~twin.train.tasks` (classes and crops of each task), :mod:`~twin.train.models`
 (architectures by name), :mod:`~twin.train.transforms` (crop preparation, Table B1
 augmentation), :mod:`~twin.train.data` (crops streamed from the shards), :mod:`~twin.train.trainer`
-(two-phase loop, resume), :mod:`~twin.train.checkpoint` (state dict + JSON),
+(two-phase loop, resume), :mod:`~twin.train.cpu` (whether bf16 autocast pays on this CPU),
+:mod:`~twin.train.checkpoint` (state dict + JSON),
 :mod:`~twin.train.evaluate` (accuracy, confusion matrix), :mod:`~twin.train.finetune` (the
 supplement's protocol), :mod:`~twin.train.commands` (``twin train``, ``twin finetune``).
 """

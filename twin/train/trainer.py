@@ -21,6 +21,7 @@ import json
 import math
 import os
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -31,6 +32,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from twin.train import models
+from twin.train.cpu import amp_advice
 from twin.train.checkpoint import load_checkpoint, save_checkpoint
 from twin.train.data import CropArrays, Prefetcher, SyntheticChunks, load_split
 from twin.train.errors import CheckpointError, TrainingDataError, TrainingDivergedError
@@ -80,7 +82,8 @@ class TrainConfig:
         pretrained: None, ``"imagenet"`` or a weights file (ignored when a base model is given).
         seed: Seed of every random draw.
         chunk_images: Images per chunk of streamed synthetic data.
-        amp: bf16 autocast (about twice as fast on recent CPUs; GPUs too).
+        amp: bf16 autocast (about twice as fast on GPUs and on CPUs with bf16 instructions;
+            slower on other CPUs, where a warning says so: :mod:`twin.train.cpu`).
         augment: Apply the Table B1 augmentation.
         device: ``"auto"``, ``"cpu"`` or ``"cuda"``.
         cosine: Decay each phase's learning rate along a half cosine, epoch by epoch, to a
@@ -215,6 +218,9 @@ class Trainer:
         if state_path.exists() and not resume:
             raise CheckpointError(f"{self.out} already holds a training run: pass --resume to "
                                   f"continue it, or choose another --out")
+        advice = amp_advice(self.device.type) if cfg.amp else None
+        if advice:
+            warnings.warn(advice, RuntimeWarning, stacklevel=2)
         torch.manual_seed(cfg.seed)
         if base_model is not None:
             self.model = base_model
