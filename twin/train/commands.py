@@ -27,7 +27,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--lr-all", type=float, default=1e-4, help="phase 2 learning rate (1e-4)")
     p.add_argument("--batch-size", type=_positive_int, default=32, metavar="N")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--amp", action="store_true", help="bf16 autocast (faster on GPUs and on CPUs with AMX or AVX512-BF16; slower on others)")
+    p.add_argument("--amp", action="store_true",
+                   help="bf16 autocast (faster on GPUs and on CPUs with AMX or AVX512-BF16; "
+                        "slower on others, where a warning says so)")
     p.add_argument("--cosine", action="store_true",
                    help="decay each phase's learning rate along a half cosine (default: constant)")
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
