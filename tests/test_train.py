@@ -7,6 +7,7 @@ Small inputs and a ten-image data set at 480 x 270 made once per module.
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -338,3 +339,18 @@ def test_training_imports_after_software_rendering(first):
                           timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "trained after rendering" in done.stdout
+
+
+def test_amp_on_a_cpu_without_bf16_warns_when_the_run_starts(tmp_path, monkeypatch):
+    from twin.train import trainer as trainer_module
+
+    data = _toy_arrays(3, (32, 32), 2)
+    cfg = TrainConfig(task="occupancy", arch="small_cnn", epochs_all=1, batch_size=6,
+                      augment=False, input_hw_fixed=[32, 32], amp=True, device="cpu")
+    monkeypatch.setattr(trainer_module, "amp_advice", lambda device: f"no bf16 on {device}")
+    with pytest.warns(RuntimeWarning, match="no bf16 on cpu"):
+        Trainer(cfg, tmp_path / "amp", ArrayChunks(data), data, progress=False)
+    monkeypatch.setattr(trainer_module, "amp_advice", lambda device: None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Trainer(cfg, tmp_path / "amp2", ArrayChunks(data), data, progress=False)
