@@ -32,8 +32,8 @@ import torch.nn.functional as F
 from torch import nn
 
 from twin.train import models
-from twin.train.cpu import amp_advice
 from twin.train.checkpoint import load_checkpoint, save_checkpoint
+from twin.train.cpu import amp_advice
 from twin.train.data import CropArrays, Prefetcher, SyntheticChunks, load_split
 from twin.train.errors import CheckpointError, TrainingDataError, TrainingDivergedError
 from twin.train.evaluate import draw_confusion, evaluate
