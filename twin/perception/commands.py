@@ -14,19 +14,9 @@ import argparse
 import json
 import math
 
-from twin.cli import add_panda_argument, positive_int as _positive_int
+from twin.arguments import add_panda_argument, non_negative_float, positive_int
 from twin.errors import TwinError
 from twin.perception.decode import DECODERS
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
-    return value
 
 
 def parse_hand_eye_error(text: str) -> tuple[float, float]:
@@ -60,19 +50,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fen", default="startpos", help="a FEN, or 'startpos'")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the board placement, the pieces' jitter and the noise (default 0)")
-    p.add_argument("--captures", type=_positive_int, default=5, metavar="K",
+    p.add_argument("--captures", type=positive_int, default=5, metavar="K",
                    help="captures to average (default 5, as the robot)")
-    p.add_argument("--noise", type=_non_negative_float, default=0.0, metavar="SIGMA_PX",
+    p.add_argument("--noise", type=non_negative_float, default=0.0, metavar="SIGMA_PX",
                    help="extra Gaussian noise on the detected marker corners, pixels (default 0)")
     p.add_argument("--hand-eye-error", type=parse_hand_eye_error, default=(0.0, 0.0),
                    metavar="MM,DEG",
                    help="hand-eye calibration error: translation (mm) and rotation (deg), in "
                    "random directions drawn from the seed (default 0,0)")
-    p.add_argument("--sensor-noise", type=_non_negative_float, default=None, metavar="LEVELS",
+    p.add_argument("--sensor-noise", type=non_negative_float, default=None, metavar="LEVELS",
                    help="Gaussian sensor noise of each capture, 8-bit gray levels (default 2)")
-    p.add_argument("--width", type=_positive_int, default=None,
+    p.add_argument("--width", type=positive_int, default=None,
                    help="capture width in pixels (default 1920, the ZED2's HD1080)")
-    p.add_argument("--height", type=_positive_int, default=None,
+    p.add_argument("--height", type=positive_int, default=None,
                    help="capture height in pixels (default 1080)")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_panda_argument(p)

@@ -14,7 +14,7 @@ import argparse
 import json
 
 from twin import config
-from twin.cli import add_panda_argument
+from twin.arguments import add_panda_argument, check_writable
 
 #: Exit status of a move or gesture that ran but failed in physics.
 EXIT_FAILED = 1
@@ -35,11 +35,10 @@ def _speed(text: str) -> float:
 def _prepare_video(path: str | None):
     if path is None:
         return None
-    from twin.cli import _check_writable
     from twin.robot.video import check_video_support
 
     check_video_support()
-    _check_writable(path)
+    check_writable(path)
     return path
 
 

@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from twin.cli import positive_int as _positive_int
+from twin.arguments import positive_int
 from twin.errors import TwinError
 
 
@@ -25,7 +25,7 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="epochs of phase 1 (head only) and phase 2 (all weights), e.g. 500+500")
     p.add_argument("--lr-head", type=float, default=1e-3, help="phase 1 learning rate (1e-3)")
     p.add_argument("--lr-all", type=float, default=1e-4, help="phase 2 learning rate (1e-4)")
-    p.add_argument("--batch-size", type=_positive_int, default=32, metavar="N")
+    p.add_argument("--batch-size", type=positive_int, default=32, metavar="N")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--amp", action="store_true",
                    help="bf16 autocast (faster on GPUs and on CPUs with AMX or AVX512-BF16; "
@@ -57,13 +57,13 @@ def register(subparsers) -> None:
                    "state-dict file (default: from scratch)")
     p.add_argument("--input-scale", type=float, default=None, metavar="S",
                    help="network input as a share of the crop size (default: the arch's)")
-    p.add_argument("--chunk-images", type=_positive_int, default=64, metavar="N",
+    p.add_argument("--chunk-images", type=positive_int, default=64, metavar="N",
                    help="images decoded per chunk; the unit of resume (default 64)")
     p.add_argument("--cache", action="store_true",
                    help="keep the training crops in memory after the first epoch (if RAM allows)")
-    p.add_argument("--max-train", type=_positive_int, default=None, metavar="N",
+    p.add_argument("--max-train", type=positive_int, default=None, metavar="N",
                    help="use only the first N training images")
-    p.add_argument("--max-val", type=_positive_int, default=None, metavar="N",
+    p.add_argument("--max-val", type=positive_int, default=None, metavar="N",
                    help="use only the first N validation images")
     _common(p)
     p.set_defaults(func=_cmd_train)

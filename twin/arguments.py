@@ -1,0 +1,76 @@
+"""Argument helpers of the ``twin`` command line, shared by every subcommand module.
+
+The subcommand modules (``twin/*/commands.py``) import these; none of them imports
+:mod:`twin.cli`, which only assembles the parser and runs it. Nothing here imports more than the
+standard library and :mod:`twin.errors`, so argument errors come before any heavy import.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+
+from twin.errors import OutputError
+
+
+def positive_int(text: str) -> int:
+    """argparse type: a whole number of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def non_negative_float(text: str) -> float:
+    """argparse type: a finite number of at least 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
+    return value
+
+
+def add_panda_argument(parser: argparse.ArgumentParser) -> None:
+    """Add the ``--panda DIR`` option that every scene-building subcommand takes."""
+    parser.add_argument("--panda", metavar="DIR", default=None,
+                        help="a Menagerie franka_emika_panda folder (default: cache / registry)")
+
+
+def check_writable(path: str | os.PathLike) -> None:
+    """Fail before the expensive work if an output file cannot be created.
+
+    Raises:
+        OutputError: If ``path`` is a folder, or its nearest existing parent is not a writable
+            folder.
+    """
+    out = Path(path)
+    parent = out.parent if str(out.parent) else Path(".")
+    existing = parent
+    while not existing.exists():
+        existing = existing.parent
+    if out.is_dir():
+        raise OutputError(f"cannot write {out}: it is a directory")
+    if not existing.is_dir() or not os.access(existing, os.W_OK):
+        raise OutputError(f"cannot write {out}: {existing} is not a writable directory")
+
+
+def write_json(path: str | os.PathLike, record: dict) -> None:
+    """Write a JSON report (indented, final newline), creating the parent folder.
+
+    Raises:
+        OutputError: If the file cannot be written.
+    """
+    out = Path(path)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(record, indent=2) + "\n")
+    except OSError as exc:
+        raise OutputError(f"cannot write {out}: {exc.strerror or exc}") from None
