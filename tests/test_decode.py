@@ -9,7 +9,8 @@ import pytest
 from twin.errors import RecognitionInputError
 from twin.perception import legality
 from twin.perception.decode import decode_valid_placement, label_log_likelihoods
-from twin.perception.fen import CHESSCOG_PIECE_CLASSES, PIECE_CLASSES, assemble_placement, class_index
+from twin.core.piece_classes import CHESSCOG_PIECE_CLASSES, PIECE_CLASSES
+from twin.perception.fen import assemble_placement, class_index
 
 
 def _arrays_for(board: chess.BaseBoard, classes=PIECE_CLASSES, sure: float = 0.95):

@@ -6,10 +6,9 @@ import chess
 import numpy as np
 import pytest
 
+from twin.core.piece_classes import CHESSCOG_PIECE_CLASSES, LABEL_SYMBOLS, PIECE_CLASSES
 from twin.errors import RecognitionInputError
 from twin.perception.fen import (
-    CHESSCOG_PIECE_CLASSES,
-    PIECE_CLASSES,
     assemble_placement,
     class_index,
     class_to_piece,
@@ -29,7 +28,7 @@ def _arrays_for(board: chess.BaseBoard, classes=PIECE_CLASSES, sure: float = 0.9
 
 
 def test_class_order_is_sorted_fen_symbols():
-    assert PIECE_CLASSES == tuple(sorted("PNBRQKpnbrqk"))
+    assert PIECE_CLASSES == tuple(sorted(LABEL_SYMBOLS))
     assert PIECE_CLASSES[:6] == ("B", "K", "N", "P", "Q", "R")
     assert sorted(CHESSCOG_PIECE_CLASSES) == sorted(PIECE_CLASSES)
     assert CHESSCOG_PIECE_CLASSES[0] == "b"  # black_bishop sorts first among chesscog's names

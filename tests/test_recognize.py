@@ -15,7 +15,7 @@ import pytest
 from twin import config
 from twin.cli import main
 from twin.perception import legality
-from twin.perception.fen import PIECE_CLASSES
+from twin.core.piece_classes import PIECE_CLASSES
 from twin.perception.projection import geometry_from_corners, look_at, project_board
 from twin.perception.recognize import Recognizer, find_checkpoint
 

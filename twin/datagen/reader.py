@@ -25,7 +25,7 @@ from twin import config
 from twin.datagen.errors import DatasetError
 from twin.datagen.manifest import Manifest, read_manifest
 from twin.datagen.sensor import decode_image
-from twin.datagen.settings import PIECE_CLASSES
+from twin.core.piece_classes import LABEL_SYMBOLS
 from twin.datagen.shards import ShardFile, shard_name
 from twin.perception import crops
 from twin.perception.projection import BoardImageGeometry, project_board
@@ -95,7 +95,7 @@ class StoredSample:
 
     def piece_symbols(self) -> dict[chess.Square, str]:
         """Square -> FEN symbol of its piece."""
-        return {sq: PIECE_CLASSES[c] for sq, c in enumerate(self.row["pieces"]) if c >= 0}
+        return {sq: LABEL_SYMBOLS[c] for sq, c in enumerate(self.row["pieces"]) if c >= 0}
 
     def occupancy_crops(self, squares: Iterable[chess.Square] = chess.SQUARES) -> np.ndarray:
         """Cut the 100 x 100 occupancy crops (N, 100, 100, 3) RGB of some squares."""

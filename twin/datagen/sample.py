@@ -19,7 +19,8 @@ from twin.datagen.frames import OCCLUDER, FrameRenderer, RenderSettings
 from twin.datagen.randomize import (CameraRequest, SampleParams, draw_camera, draw_params,
                                     params_to_json)
 from twin.datagen.sensor import Sensor, encode_depth, encode_image, encode_labels
-from twin.datagen.settings import PIECE_CLASSES, GenerationConfig, sample_seed
+from twin.core.piece_classes import LABEL_SYMBOLS
+from twin.datagen.settings import GenerationConfig, sample_seed
 from twin.datagen.visibility import VisibilityEstimator
 from twin.perception.projection import BoardImageGeometry, project_board
 from twin.scenes import render
@@ -51,7 +52,7 @@ class Sample:
         T_world_cam: (4, 4) camera pose (OpenCV optical frame).
         board_pose: (x, y, yaw, z) of the board.
         joint_qpos: 7 arm and 2 finger joint positions.
-        pieces: (64,) class index in :data:`~twin.datagen.settings.PIECE_CLASSES`, -1 empty.
+        pieces: (64,) class index in :data:`~twin.core.piece_classes.LABEL_SYMBOLS`, -1 empty.
         visible_px, hidden_px: (64,) see :class:`twin.datagen.visibility.Visibility`.
         visibility: (64,) visible share of each piece, NaN on empty squares.
         bbox: (64, 4) (x, y, w, h) of each piece's visible pixels.
@@ -147,7 +148,7 @@ class SampleMaker:
         offsets = np.zeros((64, 2), np.float32)
         yaws = np.zeros(64, np.float32)
         for square, piece in board.piece_map().items():
-            pieces[square] = PIECE_CLASSES.index(piece.symbol())
+            pieces[square] = LABEL_SYMBOLS.index(piece.symbol())
             offsets[square] = params.offsets[chess.square_name(square)]
             yaws[square] = params.yaws[chess.square_name(square)]
         return pieces, offsets, yaws

@@ -6,13 +6,12 @@ from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
+from twin import config
 from twin.datagen.randomize import Ranges
 
 #: Name and version of the data set format (manifest and shards).
 FORMAT = "chess-twin-datagen"
 FORMAT_VERSION = 1
-#: Piece classes in labels: index in this string (FEN symbols); -1 is an empty square.
-PIECE_CLASSES = "PNBRQKpnbrqk"
 
 
 @dataclass(frozen=True)
@@ -36,8 +35,8 @@ class GenerationConfig:
 
     positions: int
     seed: int = 0
-    width: int = 1920
-    height: int = 1080
+    width: int = config.CAMERA_WIDTH
+    height: int = config.CAMERA_HEIGHT
     pgn: str | None = None
     pgn_sha256: str | None = None
     shard_size: int = 100

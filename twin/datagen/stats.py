@@ -13,10 +13,10 @@ import chess
 import numpy as np
 
 from twin.datagen.reader import SyntheticDataset
-from twin.datagen.settings import PIECE_CLASSES
+from twin.core.piece_classes import LABEL_SYMBOLS
 
 #: Class names: the 12 piece symbols and "empty".
-CLASS_NAMES = tuple(PIECE_CLASSES) + ("empty",)
+CLASS_NAMES = tuple(LABEL_SYMBOLS) + ("empty",)
 
 
 def dataset_stats(folder: str | os.PathLike) -> dict:
@@ -48,7 +48,7 @@ def dataset_stats(folder: str | os.PathLike) -> dict:
             for row, i in enumerate(index):
                 split = split_of[int(i)]
                 stored[split] += 1
-                cls = np.where(pieces[row] < 0, len(PIECE_CLASSES), pieces[row])
+                cls = np.where(pieces[row] < 0, len(LABEL_SYMBOLS), pieces[row])
                 classes[split].update(CLASS_NAMES[c] for c in cls)
                 squares[cls, np.arange(64)] += 1
             views.update(handle.column("view").tolist())
@@ -93,7 +93,7 @@ def format_stats(stats: dict) -> str:
         counts = stats["classes"][split]
         lines.append(f"  {split:5s}             " + " ".join(f"{counts[c]:6d}" for c in CLASS_NAMES))
     lines.append("occupied count per square (rank 8 at the top):")
-    occupied = np.sum([np.array(stats["squares"][c]) for c in PIECE_CLASSES], axis=0)
+    occupied = np.sum([np.array(stats["squares"][c]) for c in LABEL_SYMBOLS], axis=0)
     for r, row in enumerate(occupied):
         lines.append(f"  {8 - r} " + " ".join(f"{v:5d}" for v in row))
     lines.append("    " + " ".join(f"{chess.FILE_NAMES[f]:>5s}" for f in range(8)))

@@ -29,9 +29,9 @@ from typing import Sequence
 import chess
 import numpy as np
 
+from twin.core.piece_classes import PIECE_CLASSES
 from twin.errors import RecognitionInputError
 from twin.perception.fen import (
-    PIECE_CLASSES,
     Recognition,
     probability_array,
     class_to_piece,

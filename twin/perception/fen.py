@@ -8,7 +8,7 @@ a tie is empty), and an occupied square holds the most probable piece class.
 
 Squares are indexed by python-chess square number (0 = a1, 1 = b1, ..., 63 = h8).
 
-Class order. :data:`PIECE_CLASSES` is the twin's order: the FEN symbols sorted by code point,
+Class order (:mod:`twin.core.piece_classes`). :data:`PIECE_CLASSES` is the twin's order: the FEN symbols sorted by code point,
 white (upper case) first: ``B K N P Q R b k n p q r``. chesscog's own classifiers name their
 classes ``black_bishop ... white_rook`` and torchvision's ``ImageFolder`` sorts those names, so
 chesscog's output order is black first (:data:`CHESSCOG_PIECE_CLASSES`,
@@ -24,11 +24,10 @@ from typing import Sequence
 import chess
 import numpy as np
 
+from twin.core.piece_classes import PIECE_CLASSES
 from twin.errors import RecognitionInputError
 
 __all__ = [
-    "PIECE_CLASSES",
-    "CHESSCOG_PIECE_CLASSES",
     "DEFAULT_THRESHOLD",
     "Recognition",
     "class_to_piece",
@@ -38,11 +37,6 @@ __all__ = [
     "probability_array",
 ]
 
-#: The 12 piece classes of the twin's piece classifier, as FEN symbols (sorted: white first).
-PIECE_CLASSES: tuple[str, ...] = ("B", "K", "N", "P", "Q", "R", "b", "k", "n", "p", "q", "r")
-#: chesscog's order (sorted class names ``black_bishop`` ... ``white_rook``), as FEN symbols.
-CHESSCOG_PIECE_CLASSES: tuple[str, ...] = ("b", "k", "n", "p", "q", "r",
-                                           "B", "K", "N", "P", "Q", "R")
 #: Occupancy probability above which a square is occupied.
 DEFAULT_THRESHOLD = 0.5
 

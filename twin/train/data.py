@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from twin.datagen.reader import StoredSample, SyntheticDataset
-from twin.datagen.settings import PIECE_CLASSES as STORED_CLASSES
+from twin.core.piece_classes import LABEL_SYMBOLS as STORED_CLASSES
 from twin.train.errors import TrainingDataError
 from twin.train.tasks import Task
 from twin.train.transforms import prepare_crops
