@@ -15,8 +15,9 @@ import json
 import os
 from pathlib import Path
 
-from twin.files import sha256_file
+from twin import config
 from twin.errors import TwinError
+from twin.files import sha256_file
 
 #: Defaults of a new data set (the paper's protocol: 5,000 positions at HD1080).
 DEFAULT_POSITIONS = 5000
@@ -31,8 +32,10 @@ def _add_generate_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=None, metavar="K",
                    help="worker processes (default: one per CPU; 0 renders in this process)")
     p.add_argument("--seed", type=int, default=None, metavar="S", help="data set seed (default 0)")
-    p.add_argument("--width", type=int, default=None, metavar="W", help="image width (default 1920)")
-    p.add_argument("--height", type=int, default=None, metavar="H", help="image height (default 1080)")
+    p.add_argument("--width", type=int, default=None, metavar="W",
+                   help=f"image width (default {config.CAMERA_WIDTH})")
+    p.add_argument("--height", type=int, default=None, metavar="H",
+                   help=f"image height (default {config.CAMERA_HEIGHT})")
     p.add_argument("--shard-size", type=int, default=None, metavar="N",
                    help="images per shard (default 100)")
     p.add_argument("--image-format", choices=("jpeg", "png"), default=None,
@@ -146,9 +149,10 @@ def _add_real_set_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", required=True,
                    help="photo folder (new, or one this command made: completed, skipping the "
                         "photos already there)")
-    p.add_argument("--width", type=int, default=1920, metavar="W", help="image width (default 1920)")
-    p.add_argument("--height", type=int, default=1080, metavar="H",
-                   help="image height (default 1080)")
+    p.add_argument("--width", type=int, default=config.CAMERA_WIDTH, metavar="W",
+                   help=f"image width (default {config.CAMERA_WIDTH})")
+    p.add_argument("--height", type=int, default=config.CAMERA_HEIGHT, metavar="H",
+                   help=f"image height (default {config.CAMERA_HEIGHT})")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the sensor noise "
                    "(default 0)")
     p.add_argument("--images", metavar="GLOB-or-list", default=None,

@@ -6,6 +6,7 @@ import chess
 import cv2
 import numpy as np
 
+from twin import config
 from twin.datagen.reader import StoredSample
 
 _CORNER_NAMES = ("a1", "h1", "h8", "a8")
@@ -29,7 +30,7 @@ def draw_labels(sample: StoredSample) -> np.ndarray:
     """
     img = sample.image(bgr=True)
     height, width = img.shape[:2]
-    scale = max(width / 1920, 0.5)
+    scale = max(width / config.CAMERA_WIDTH, 0.5)
     grid = np.asarray(sample.grid_px, dtype=float)
     lw = max(1, int(round(2 * scale)))
     for i in range(9):
