@@ -11,6 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from twin import board_geometry, config
+from twin.core import transforms
 from twin.perception import projection
 
 INTRINSICS = config.CameraIntrinsics(width=1280, height=720)
@@ -21,27 +22,27 @@ POSE = config.BoardPose(x=0.02, y=0.385, yaw=math.radians(3.0))
 def hover() -> np.ndarray:
     nominal = config.BoardPose()
     eye = [nominal.x, nominal.y, nominal.z + config.HOVER_CAMERA_HEIGHT]
-    return projection.look_at(eye, [nominal.x, nominal.y, nominal.z], up=(0.0, 1.0, 0.0))
+    return transforms.look_at_opencv(eye, [nominal.x, nominal.y, nominal.z], up=(0.0, 1.0, 0.0))
 
 
 def ready() -> np.ndarray:
-    return projection.look_at(config.READY_CAMERA_POSITION, config.READY_CAMERA_TARGET)
+    return transforms.look_at_opencv(config.READY_CAMERA_POSITION, config.READY_CAMERA_TARGET)
 
 
 def test_transform_helpers():
     T = ready()
     assert np.allclose(T[:3, :3].T @ T[:3, :3], np.eye(3))
     assert math.isclose(np.linalg.det(T[:3, :3]), 1.0)
-    assert np.allclose(projection.invert_transform(T) @ T, np.eye(4))
+    assert np.allclose(transforms.invert_transform(T) @ T, np.eye(4))
     with pytest.raises(ValueError):
-        projection.look_at([0, 0, 1], [0, 0, 0])  # straight down with the default up
+        transforms.look_at_opencv([0, 0, 1], [0, 0, 0])  # straight down with the default up
 
 
 @pytest.mark.parametrize("camera", [hover, ready])
 def test_project_points_matches_opencv(camera):
     T = camera()
     pts = board_geometry.board_to_world(board_geometry.grid_points_board(), POSE).reshape(-1, 3)
-    T_cam_world = projection.invert_transform(T)
+    T_cam_world = transforms.invert_transform(T)
     rvec, _ = cv2.Rodrigues(T_cam_world[:3, :3])
     ref, _ = cv2.projectPoints(pts, rvec, T_cam_world[:3, 3], K, None)
     assert np.allclose(projection.project_points(pts, K, T), ref.reshape(-1, 2), atol=1e-9)
@@ -149,7 +150,7 @@ def test_board_outside_image():
     T[0, 3] += 0.4
     geo = projection.project_board(config.BoardPose(), K, T)
     assert not geo.inside_image(INTRINSICS.width, INTRINSICS.height)
-    flipped = projection.look_at([0, 0.4, 0.6], [0, 0.4, 1.2], up=(0, 1, 0))  # looking up
+    flipped = transforms.look_at_opencv([0, 0.4, 0.6], [0, 0.4, 1.2], up=(0, 1, 0))  # looking up
     geo = projection.project_board(config.BoardPose(), K, flipped)
     assert not geo.all_in_front
     assert not geo.inside_image(INTRINSICS.width, INTRINSICS.height)

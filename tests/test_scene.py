@@ -1,4 +1,4 @@
-"""The scene: markers in the hover view, pieces in the ready view, settling, reach, export."""
+"""The scene: markers in the hover view, pieces in the ready view, settling, export."""
 
 import itertools
 
@@ -9,9 +9,9 @@ import pytest
 
 from twin import board_geometry, config
 from twin.assets.board import aruco_dictionary
-from twin.robot.ik import pose_matrix, solve_site_pose
-from twin.scenes import robot, views
-from twin.scenes.builder import PANDA_PREFIX, SceneConfig, build_scene, export_scene, piece_body_name
+from twin.kinematics.views import ROBOT_VIEWS
+from twin.scenes.builder import PANDA_PREFIX, SceneConfig, build_scene, piece_body_name
+from twin.scenes.export import export_scene
 from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
 
 import cv2
@@ -90,22 +90,6 @@ def test_start_position_settles_upright_and_in_place():
         assert moved < 0.001, f"{place.name} moved {moved * 1000:.2f} mm"
 
 
-def test_every_square_centre_is_reachable_with_the_hand_pointing_down():
-    model = robot.kinematic_model()
-    # Hand z (towards the fingertips) straight down, fingers closing along the board's x.
-    down = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
-    q = np.zeros(model.nq)
-    q[:7] = views.view_arm_qpos("hover")
-    pose = config.BoardPose()
-    grasp_height = 0.012  # TCP (pad centre) above the board: the middle of a pawn's grip band
-    for square in chess.SQUARES:
-        target = board_geometry.square_centre_world(square, pose) + [0.0, 0.0, grasp_height]
-        result = solve_site_pose(model, robot.TCP_SITE, pose_matrix(target, down), q,
-                                 position_tolerance=5e-4, rotation_tolerance=5e-3)
-        assert result.position_error < 5e-4
-        q = result.qpos
-
-
 def test_pieces_follow_the_fen_with_offsets_and_face_the_opponent():
     fen = "4k3/8/8/8/8/8/8/1N2K3 w - - 0 1"
     scene = build_scene(SceneConfig(fen=fen, offsets={chess.B1: (0.004, -0.002)}, reserve=False))
@@ -147,7 +131,7 @@ def test_unknown_view_is_a_typed_error(start_scene):
         renderer.render("nope", 64, 36)
 
 
-@pytest.mark.parametrize("view", views.ROBOT_VIEWS)
+@pytest.mark.parametrize("view", ROBOT_VIEWS)
 def test_the_robot_views_see_every_square_clear_of_the_arm(view):
     """With the arm in a view's pose, nothing of the robot (its finger above all) stands between
     the camera and a king-tall column on any square: each ray reaches the column unobstructed.

@@ -18,52 +18,12 @@ import cv2
 import numpy as np
 
 from twin import board_geometry, config
+from twin.core.transforms import make_transform
 from twin.errors import BoardNotInViewError
 
 # MuJoCo cameras look along their -z axis with y up; OpenCV's optical frame looks along +z with
 # y down. The two share x, so the change of frame flips y and z.
 _FLIP_YZ = np.diag([1.0, -1.0, -1.0])
-
-
-def make_transform(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
-    """Return the 4x4 homogeneous transform of a rotation (3, 3) and a translation (3,)."""
-    T = np.eye(4)
-    T[:3, :3] = np.asarray(rotation, dtype=float).reshape(3, 3)
-    T[:3, 3] = np.asarray(translation, dtype=float).reshape(3)
-    return T
-
-
-def invert_transform(T: np.ndarray) -> np.ndarray:
-    """Return the inverse of a 4x4 rigid transform."""
-    R, t = T[:3, :3], T[:3, 3]
-    return make_transform(R.T, -R.T @ t)
-
-
-def look_at(
-    eye: np.ndarray, target: np.ndarray, up: np.ndarray = (0.0, 0.0, 1.0)
-) -> np.ndarray:
-    """Return ``T_world_cam`` of an OpenCV camera at ``eye`` looking at ``target``.
-
-    Args:
-        eye: Camera position (3,) in the world.
-        target: Point (3,) the optical axis passes through.
-        up: World direction that appears upwards in the image (must not be parallel to the
-            viewing direction; for a camera looking straight down pass e.g. ``(0, 1, 0)`` to put
-            the board's rank 8 at the top of the image).
-
-    Returns:
-        The 4x4 pose of the optical frame (z towards the target, y towards the image bottom).
-    """
-    eye = np.asarray(eye, dtype=float)
-    z = np.asarray(target, dtype=float) - eye
-    z /= np.linalg.norm(z)
-    x = np.cross(z, np.asarray(up, dtype=float))
-    norm = np.linalg.norm(x)
-    if norm < 1e-9:
-        raise ValueError("look_at: 'up' is parallel to the viewing direction")
-    x /= norm
-    y = np.cross(z, x)
-    return make_transform(np.column_stack([x, y, z]), eye)
 
 
 def T_from_mujoco_camera(cam_xpos: np.ndarray, cam_xmat: np.ndarray) -> np.ndarray:

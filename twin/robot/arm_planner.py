@@ -29,10 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from twin.robot import motion_config
+from twin.core import motion_config
+from twin.kinematics.errors import UnreachablePoseError
+from twin.kinematics.hand import HandIK
 from twin.robot.cartesian import limit_margin, solve_line
-from twin.robot.hand_ik import HandIK
-from twin.robot.ik import UnreachablePoseError
 from twin.robot.trajectory import JointPath
 from twin.robot.waypoints import Chain, Grip, Item, Line
 

@@ -1,13 +1,13 @@
 """Straight Cartesian lines of the TCP as joint paths: dense, warm-started IK along the line.
 
 A line from ``start`` to ``end`` (the hand pointing down at a fixed yaw) is sampled at least every
-:data:`~twin.robot.motion_config.LINE_SAMPLE_SPACING`; each sample is solved by :class:`HandIK`
+:data:`~twin.core.motion_config.LINE_SAMPLE_SPACING`; each sample is solved by :class:`HandIK`
 from the previous sample's solution, so the arm follows one continuous branch. The result is
-rejected (:class:`~twin.robot.ik.UnreachablePoseError`) when a sample cannot be solved, when the
-joints jump between neighbouring samples (a branch switch), when two links of the arm come within
-:data:`~twin.robot.hand_ik.SELF_COLLISION_DISTANCE` of each other, when a joint comes closer than a
-margin to its limit, or when the spline through the samples leaves the line by more than
-:data:`~twin.robot.motion_config.LINE_TOLERANCE` between samples.
+rejected (:class:`~twin.kinematics.errors.UnreachablePoseError`) when a sample cannot be solved,
+when the joints jump between neighbouring samples (a branch switch), when two links of the arm
+come within :data:`~twin.kinematics.hand.SELF_COLLISION_DISTANCE` of each other, when a joint
+comes closer than a margin to its limit, or when the spline through the samples leaves the line
+by more than :data:`~twin.core.motion_config.LINE_TOLERANCE` between samples.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ import math
 
 import numpy as np
 
-from twin.robot import motion_config
-from twin.robot.hand_ik import ARM_DOF, HandIK
-from twin.robot.ik import UnreachablePoseError
+from twin.core import motion_config
+from twin.kinematics.errors import UnreachablePoseError
+from twin.kinematics.hand import ARM_DOF, HandIK
 from twin.robot.trajectory import JointPath
 
 #: IK iterations per line sample (warm-started, a sample converges in a few).
@@ -26,7 +26,7 @@ LINE_IK_ITERATIONS = 60
 #: Largest joint change (rad) allowed between two neighbouring samples of a line.
 MAX_JOINT_STEP = 0.12
 #: Default smallest distance (rad) of every joint from its limits along a path (the IK keeps
-#: :data:`twin.robot.hand_ik.LIMIT_CLEARANCE`; this catches solutions that ignored it).
+#: :data:`twin.kinematics.hand.LIMIT_CLEARANCE`; this catches solutions that ignored it).
 MIN_LIMIT_MARGIN = 0.005
 
 

@@ -2,7 +2,7 @@
 
 The scene (:mod:`twin.scenes.builder`) keeps the Menagerie Panda as it is. To move pieces like the
 real robot, the twin's arm needs two things the Menagerie model does not have; they belong in
-:func:`twin.scenes.robot.panda_spec` and are applied here until they move there:
+:func:`twin.assets.robot.panda_spec` and are applied here until they move there:
 
 1. **Gravity compensation** of the arm (``gravcomp = 1`` on every Panda body), as the Franka
    controller compensates gravity itself. Without it the position servos sag under the arm's
@@ -10,10 +10,10 @@ real robot, the twin's arm needs two things the Menagerie model does not have; t
 2. **A force-limited grasp** (the Franka Hand's ``grasp`` action, SPEC and the real robot's
    ``GraspGoal(force=10)``): the Menagerie gripper is a 100 N/m position servo on the fingers'
    tendon, which squeezes a piece with well under 1 N. It becomes a stiff servo
-   (:data:`~twin.robot.motion_config.GRIPPER_STIFFNESS`) whose force is limited to twice
-   :data:`~twin.robot.motion_config.GRASP_FORCE` (the tendon splits its force evenly between the
+   (:data:`~twin.core.motion_config.GRIPPER_STIFFNESS`) whose force is limited to twice
+   :data:`~twin.core.motion_config.GRASP_FORCE` (the tendon splits its force evenly between the
    fingers, so each presses with ``GRASP_FORCE``), with damping that caps the finger speed at
-   :data:`~twin.robot.motion_config.GRIPPER_SPEED`. Commanded closed (gap 0) on a piece, the
+   :data:`~twin.core.motion_config.GRIPPER_SPEED`. Commanded closed (gap 0) on a piece, the
    force saturates: the fingers hold the piece with the force limit.
 
 The spec is copied and recompiled (under 0.1 s); the state of the scene's data carries over.
@@ -25,9 +25,8 @@ import dataclasses
 
 import mujoco
 
-from twin.assets import gripper
-from twin.robot import motion_config
-from twin.scenes import robot
+from twin.assets import gripper, robot
+from twin.core import motion_config
 from twin.scenes.builder import PANDA_PREFIX, TwinScene
 
 #: Attribute set on a prepared scene's model so that preparing twice is harmless.

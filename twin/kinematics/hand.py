@@ -1,16 +1,16 @@
 """Inverse kinematics of the hand pointing straight down, with mink, for many nearby targets.
 
-:func:`twin.robot.ik.solve_site_pose` builds its tasks for one target; the motion solves hundreds
-of nearby targets along Cartesian lines, each warm-started from the last solution, so
+:func:`twin.kinematics.ik.solve_site_pose` builds its tasks for one target; the motion solves
+hundreds of nearby targets along Cartesian lines, each warm-started from the last solution, so
 :class:`HandIK` keeps one mink configuration and its tasks: a frame task on the TCP site (the
 hand pointing down, the fingers closing along a given yaw), a posture task and the joint limits
 (kept :data:`LIMIT_CLEARANCE` away). Far from the target both tasks are weighed; near it the frame
 task becomes a hard constraint and the posture (the seed, or the previous sample of a line)
 acts in its null space only, so solutions are exact and lines move the arm as little as possible.
 :meth:`HandIK.self_collision` checks a solution for links of the arm coming too close. The model
-is the robot-only kinematic model (:func:`twin.scenes.robot.kinematic_model`, a private copy),
-whose world frame is the scene's; collisions with the board and the pieces are checked on the
-full scene by :mod:`twin.robot.collision_check`.
+is the robot-only kinematic model (:func:`twin.kinematics.model.kinematic_model`, a private
+copy), whose world frame is the scene's; collisions with the board and the pieces are checked on
+the full scene by the robot package. The loop is the shared mink core of :mod:`twin.kinematics.ik`.
 """
 
 from __future__ import annotations
@@ -23,9 +23,12 @@ import mujoco
 import numpy as np
 
 from twin import config
-from twin.robot import motion_config
-from twin.robot.ik import UnreachablePoseError, pose_matrix
-from twin.scenes import robot
+from twin.assets import robot
+from twin.core import motion_config
+from twin.core.transforms import make_transform
+from twin.kinematics.errors import UnreachablePoseError
+from twin.kinematics.ik import QP_SOLVER, converge, frame_task, joint_limits
+from twin.kinematics.model import kinematic_model
 
 #: Number of arm joints.
 ARM_DOF = 7
@@ -54,7 +57,7 @@ class HandIK:
     """Differential IK of the TCP site, warm-started, with a posture and the joint limits.
 
     Args:
-        model: A robot-only model (default: :func:`twin.scenes.robot.kinematic_model`).
+        model: A robot-only model (default: :func:`twin.kinematics.model.kinematic_model`).
         site: The frame to place (default: the TCP site).
         posture: Preferred 7 arm joint angles.
         posture_cost: Weight of the posture task.
@@ -71,7 +74,7 @@ class HandIK:
         dt: float = 0.1,
     ) -> None:
         # A private copy: its collision margins are widened for the self-collision check.
-        self.model = copy.copy(model if model is not None else robot.kinematic_model())
+        self.model = copy.copy(model if model is not None else kinematic_model())
         self.model.geom_margin[:] = SELF_COLLISION_DISTANCE
         self.site = site
         self.dt = dt
@@ -82,11 +85,10 @@ class HandIK:
         self._finger_geoms = {g for g in range(self.model.ngeom)
                               if self.model.geom_bodyid[g] in fingers}
         self.configuration = mink.Configuration(self.model, q=self._q.copy())
-        self.frame = mink.FrameTask(site, "site", position_cost=1.0, orientation_cost=1.0)
+        self.frame = frame_task(site)
         self.posture = mink.PostureTask(self.model, cost=posture_cost)
         self.posture.set_target(self._q.copy())
-        self.limits = [mink.ConfigurationLimit(self.model,
-                                               min_distance_from_limits=LIMIT_CLEARANCE)]
+        self.limits = joint_limits(self.model, LIMIT_CLEARANCE)
         self._data = mujoco.MjData(self.model)
 
     @property
@@ -121,7 +123,7 @@ class HandIK:
         Raises:
             UnreachablePoseError: If the tolerances are not met within the budget.
         """
-        target = pose_matrix(np.asarray(position, dtype=float), hand_down_rotation(yaw))
+        target = make_transform(hand_down_rotation(yaw), np.asarray(position, dtype=float))
         self.frame.set_target(mink.SE3.from_matrix(target))
         q = self._q.copy()
         if seed is not None:
@@ -131,20 +133,21 @@ class HandIK:
         if posture is not None:
             target_posture[:ARM_DOF] = posture
         self.posture.set_target(target_posture)
-        pos_err = rot_err = math.inf
-        hard = False
-        for _ in range(max_iterations):
-            velocity = self._step(hard)
+
+        def step(pos_err: float, rot_err: float) -> np.ndarray:
+            velocity = self._step(pos_err < _HARD_RADIUS and rot_err < _HARD_ANGLE)
             if velocity is None:  # the frame constraint is infeasible here: the frame alone
-                velocity = mink.solve_ik(self.configuration, [self.frame], self.dt, "daqp",
+                velocity = mink.solve_ik(self.configuration, [self.frame], self.dt, QP_SOLVER,
                                          damping=1e-4, limits=self.limits)
-            self.configuration.integrate_inplace(velocity, self.dt)
-            error = self.frame.compute_error(self.configuration)
-            pos_err = float(np.linalg.norm(error[:3]))
-            rot_err = float(np.linalg.norm(error[3:]))
-            if pos_err < position_tolerance and rot_err < rotation_tolerance:
-                return self.configuration.q[:ARM_DOF].copy()
-            hard = pos_err < _HARD_RADIUS and rot_err < _HARD_ANGLE
+            return velocity
+
+        def converged(pos_err: float, rot_err: float) -> bool:
+            return pos_err < position_tolerance and rot_err < rotation_tolerance
+
+        iterations, pos_err, rot_err = converge(self.configuration, self.frame, step, self.dt,
+                                                converged, max_iterations)
+        if iterations is not None:
+            return self.configuration.q[:ARM_DOF].copy()
         raise UnreachablePoseError(
             f"the hand cannot point down at {np.round(position, 4).tolist()} (yaw "
             f"{math.degrees(yaw):.0f} deg): {pos_err * 1000:.1f} mm / "
@@ -160,10 +163,10 @@ class HandIK:
         pull balances the frame's.
         """
         if not hard:
-            return mink.solve_ik(self.configuration, [self.frame, self.posture], self.dt, "daqp",
-                                 damping=1e-4, limits=self.limits)
+            return mink.solve_ik(self.configuration, [self.frame, self.posture], self.dt,
+                                 QP_SOLVER, damping=1e-4, limits=self.limits)
         try:
-            return mink.solve_ik(self.configuration, [self.posture], self.dt, "daqp",
+            return mink.solve_ik(self.configuration, [self.posture], self.dt, QP_SOLVER,
                                  damping=1e-4, limits=self.limits, constraints=[self.frame])
         except mink.NoSolutionFound:
             return None

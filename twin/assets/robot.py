@@ -1,14 +1,13 @@
-"""The robot as the twin uses it: the Menagerie Panda with printed fingers, a TCP and the ZED2.
+"""The Panda with printed fingers, hand camera and TCP site: the robot as the twin uses it.
 
-:func:`panda_spec` loads the model from :mod:`twin.assets.panda`, replaces the Franka fingers by
-the printed ones, adds the hand camera at the real robot's hand-eye transform and a TCP site
-between the finger pads. :func:`kinematic_model` is the same robot without visual meshes, cheap to
-compile, for inverse kinematics.
+:func:`panda_spec` loads the Menagerie model from :mod:`twin.assets.panda`, replaces the Franka
+fingers by the printed ones (:mod:`twin.assets.gripper`), adds the hand camera (the ZED2) at the
+real robot's hand-eye transform and a TCP site between the finger pads. The robot alone, without
+visual meshes, for inverse kinematics is :func:`twin.kinematics.model.kinematic_model`.
 """
 
 from __future__ import annotations
 
-import functools
 import os
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from scipy.spatial.transform import Rotation
 from twin import config
 from twin.assets import gripper
 from twin.assets.panda import PANDA_XML, panda_dir
+from twin.core.gripper_shape import pad_centre_z
 
 #: Arm joint names in the Menagerie model, base to flange.
 ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 8))
@@ -60,7 +60,7 @@ def hand_eye_in_hand() -> tuple[np.ndarray, np.ndarray]:
 
 def tcp_in_hand() -> np.ndarray:
     """Return the TCP (between the finger pads' centres) in the hand frame."""
-    return np.array([0.0, 0.0, FINGER_MOUNT_Z + gripper.pad_centre_z()])
+    return np.array([0.0, 0.0, FINGER_MOUNT_Z + pad_centre_z()])
 
 
 def _mat_to_quat(mat: np.ndarray) -> np.ndarray:
@@ -102,12 +102,3 @@ def panda_spec(path: str | os.PathLike | None = None, *, visual: bool = True) ->
     hand.add_site(name=TCP_SITE, pos=tcp_in_hand(), size=[0.003] * 3, group=5)
     return spec
 
-
-@functools.lru_cache(maxsize=4)
-def _kinematic_model(model_dir: str) -> mujoco.MjModel:
-    return panda_spec(model_dir, visual=False).compile()
-
-
-def kinematic_model(path: str | os.PathLike | None = None) -> mujoco.MjModel:
-    """Return the robot alone, without visual meshes (compiled once per process)."""
-    return _kinematic_model(str(panda_dir(path)))
