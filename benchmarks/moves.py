@@ -44,7 +44,7 @@ def default_pgn() -> Path | None:
 
 def collect_moves(pgn: Path, per_kind: int, seed: int, max_games: int | None) -> dict[str, list]:
     """Return up to ``per_kind`` (fen, uci) per kind, drawn at random from the games' moves."""
-    from twin.robot import movecode
+    from twin.core import movecode
     from twin.robot.move import move_kind
 
     found: dict[str, list[tuple[str, str]]] = defaultdict(list)

@@ -12,9 +12,9 @@ import pytest
 
 from twin import config
 from twin.errors import IllegalMoveError
+from twin.kinematics.errors import UnreachablePoseError
 from twin.robot.executor import PhysicsBlowUpError
 from twin.robot.gestures import GESTURES, UnknownGestureError, perform
-from twin.robot.ik import UnreachablePoseError
 from twin.robot.move import execute_move, summary
 from twin.robot.runner import MotionRunner
 from twin.scenes.builder import SceneConfig, build_scene
@@ -87,7 +87,7 @@ def test_a_piece_removed_before_the_grasp_is_a_failed_grasp() -> None:
 
 
 def test_a_grasp_too_high_misses_the_piece(monkeypatch: pytest.MonkeyPatch) -> None:
-    from twin.robot import grasp_geometry
+    from twin.core import grasp_geometry
 
     real = grasp_geometry.grasp_height
     monkeypatch.setattr(grasp_geometry, "grasp_height", lambda pt: real(pt) + 0.06)

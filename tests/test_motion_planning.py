@@ -9,11 +9,10 @@ import numpy as np
 import pytest
 
 from twin import config
-from twin.assets import pieces
-from twin.robot import grasp_geometry, motion_config
+from twin.core import grasp_geometry, motion_config, piece_shapes
+from twin.core.plan import Step
+from twin.kinematics.hand import HandIK, hand_down_rotation
 from twin.robot.cartesian import solve_line
-from twin.robot.hand_ik import HandIK, hand_down_rotation
-from twin.robot.plan import Step
 from twin.robot.trajectory import JointLimits, JointPath, joint_move, limit_ratios, path_move
 from twin.robot.waypoints import Grip, Line, step_chain
 
@@ -24,7 +23,7 @@ EPS = 1e-6
 
 @pytest.mark.parametrize("piece_type", chess.PIECE_TYPES)
 def test_the_pad_grips_the_band_and_clears_the_base(piece_type: int) -> None:
-    band = pieces.grip_band(piece_type)
+    band = piece_shapes.grip_band(piece_type)
     low, high = grasp_geometry.pad_span(piece_type)
     assert low <= band.z_mid <= high  # the pad covers the band's middle
     assert low >= grasp_geometry.base_disk_top(piece_type)  # above the base disk

@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 
 __all__ = [
     "Rotation", "quat_z", "make_transform", "invert_transform", "look_at_mujoco",
-    "look_at_opencv", "wrap_angle", "unit",
+    "look_at_opencv", "wrap_angle", "wrap_angle_modulo", "unit",
 ]
 
 
@@ -84,6 +84,15 @@ def look_at_opencv(eye: np.ndarray, target: np.ndarray,
 def wrap_angle(angle: float) -> float:
     """Return an angle (rad) wrapped into [-pi, pi]."""
     return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def wrap_angle_modulo(angle: float) -> float:
+    """Return an angle (rad) wrapped into [-pi, pi) as ``(angle + pi) % 2 pi - pi``.
+
+    Agrees with :func:`wrap_angle` up to the last bits (the sum with pi rounds small angles);
+    kept because ``twin localize``'s reported yaw error has always been computed this way.
+    """
+    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 def unit(v: np.ndarray) -> np.ndarray:

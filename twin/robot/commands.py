@@ -43,8 +43,8 @@ def _prepare_video(path: str | None):
 
 
 def _cmd_move(args: argparse.Namespace) -> int:
-    from twin.robot import movecode
-    from twin.robot.hop import require_legal
+    from twin.core import movecode
+    from twin.core.hop import require_legal
     from twin.robot.move import execute_move, summary
     from twin.robot.runner import MotionRunner
     from twin.scenes.builder import SceneConfig, build_scene

@@ -11,7 +11,7 @@ gripper actuator holds its last command.
 
 Every few steps the executor checks the simulation's health and raises
 :class:`PhysicsBlowUpError` on a non-finite state, a MuJoCo instability warning or a piece flying
-off (faster than :data:`~twin.robot.motion_config.FLYING_SPEED` or outside the table's space).
+off (faster than :data:`~twin.core.motion_config.FLYING_SPEED` or outside the table's space).
 """
 
 from __future__ import annotations
@@ -23,11 +23,11 @@ import mujoco
 import numpy as np
 
 from twin.assets import gripper as gripper_asset
+from twin.assets import robot
+from twin.core import motion_config
 from twin.errors import TwinError
-from twin.robot import motion_config
 from twin.robot.sim_setup import gripper_actuator_name
 from twin.robot.trajectory import Trajectory
-from twin.scenes import robot
 from twin.scenes.builder import PANDA_PREFIX, TwinScene
 
 #: Steps between two health checks.

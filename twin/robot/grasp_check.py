@@ -2,7 +2,7 @@
 
 A grasp succeeds when, after the force-limited close, both fingers touch the piece and stand
 where a piece of that type stops them: no closer than the V notch's opening on the piece's grip
-band less :data:`~twin.robot.motion_config.GRASP_GAP_TOLERANCE` (closed further: nothing, or too
+band less :data:`~twin.core.motion_config.GRASP_GAP_TOLERANCE` (closed further: nothing, or too
 little, between them) and no wider than the opening on its widest part at the pad's height plus
 :data:`BLOCKED_TOLERANCE` (stopped early: on something else). Before the fingers let it go, a
 carried piece must still be in the hand (:func:`still_held`).
@@ -16,7 +16,7 @@ import chess
 import mujoco
 import numpy as np
 
-from twin.robot import grasp_geometry, motion_config
+from twin.core import grasp_geometry, motion_config
 from twin.scenes.builder import PANDA_PREFIX, piece_body_name
 
 #: m: how much wider than expected the fingers may stop on a piece.

@@ -1,11 +1,11 @@
 """One chess move by the simulated robot, from the start pose back to it, verified and reported.
 
 :func:`execute_move` checks the move's legality (:class:`~twin.errors.IllegalMoveError`), encodes
-it (:mod:`twin.robot.movecode`), decomposes it into steps (:func:`twin.robot.plan.plan_move`),
+it (:mod:`twin.core.movecode`), decomposes it into steps (:func:`twin.core.plan.plan_move`),
 turns each step into a chain of waypoints (:mod:`twin.robot.waypoints`) and plans every chain's
 joint paths *before moving* (:class:`~twin.robot.arm_planner.ArmPlanner`), so that an unreachable
-target is an :class:`~twin.robot.ik.UnreachablePoseError` with the robot still at rest. A slide
-that no arm configuration can follow along the board is carried as a hop (reported). It then
+target is an :class:`~twin.kinematics.errors.UnreachablePoseError` with the robot still at rest.
+A slide that no arm configuration can follow along the board is carried as a hop (reported). It then
 executes the chains in physics (:class:`~twin.robot.runner.MotionRunner`), returns to the start
 pose and verifies the outcome from the simulator's truth (:mod:`twin.robot.verify`). A failed
 grasp or a physics blow-up stops the move and is reported in :class:`MoveReport`, never passed.
@@ -23,14 +23,14 @@ import numpy as np
 from twin import config
 from twin.board_geometry import square_centre_world
 
-from twin.robot import grasp_geometry, movecode
+from twin.core import grasp_geometry, movecode
+from twin.core.hop import require_legal
+from twin.core.plan import plan_move
 from twin.robot.arm_planner import PlannedChain, PlannedLine
 from twin.robot.collision_check import Collision
 from twin.robot.executor import PhysicsBlowUpError
 from twin.robot.grasp_check import GraspOutcome
-from twin.robot.hop import require_legal
-from twin.robot.ik import UnreachablePoseError
-from twin.robot.plan import plan_move
+from twin.kinematics.errors import UnreachablePoseError
 from twin.robot.registry import PieceRegistry
 from twin.robot.runner import GraspFailedError, MotionRunner
 from twin.robot.trajectory import joint_move

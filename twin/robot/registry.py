@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import chess
 
+from twin.core.plan import Step
 from twin.errors import PlanError
-from twin.robot.plan import Step
 from twin.scenes.builder import TwinScene
 
 

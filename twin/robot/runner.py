@@ -6,8 +6,8 @@
 chain's first configuration, each line as a path trajectory (ruckig along the IK samples), each
 grip as a force-limited close (checked with :mod:`twin.robot.grasp_check`) or an open, each
 reconfiguration as a joint-space move. The arm stops at every waypoint until it is within
-:data:`~twin.robot.motion_config.SETTLE_TOLERANCE` of it (at least
-:data:`~twin.robot.motion_config.WAYPOINT_SETTLE`). Before it runs, every
+:data:`~twin.core.motion_config.SETTLE_TOLERANCE` of it (at least
+:data:`~twin.core.motion_config.WAYPOINT_SETTLE`). Before it runs, every
 trajectory is checked for collisions kinematically (:mod:`twin.robot.collision_check`); what the
 check finds is recorded, not avoided.
 """

@@ -24,7 +24,7 @@ import ruckig
 from scipy.interpolate import CubicSpline
 
 from twin import config
-from twin.robot import motion_config
+from twin.core import motion_config
 
 
 @dataclass(frozen=True)

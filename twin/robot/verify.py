@@ -6,11 +6,11 @@ gives after the move:
 * every square of the expected position holds the body the robot put there (read from the
   bodies' xy), of the right piece, and no other square holds one;
 * every piece on the board stands upright (within
-  :data:`~twin.robot.motion_config.UPRIGHT_TOLERANCE_DEG`);
-* a piece the move handled ends within :data:`~twin.robot.motion_config.PLACE_TOLERANCE` of its
+  :data:`~twin.core.motion_config.UPRIGHT_TOLERANCE_DEG`);
+* a piece the move handled ends within :data:`~twin.core.motion_config.PLACE_TOLERANCE` of its
   square's centre (per axis);
 * no piece the move did not handle (on the board or in the reserve) moved further than
-  :data:`~twin.robot.motion_config.DISPLACEMENT_TOLERANCE`;
+  :data:`~twin.core.motion_config.DISPLACEMENT_TOLERANCE`;
 * captured pieces lie in the capture box.
 """
 
@@ -24,7 +24,7 @@ import numpy as np
 
 from twin import config
 from twin.board_geometry import square_at_board, square_centre_board, world_to_board
-from twin.robot import motion_config
+from twin.core import motion_config
 from twin.robot.registry import PieceRegistry
 from twin.scenes.builder import TwinScene
 

@@ -1,8 +1,8 @@
 """The Cartesian waypoints of each primitive step: where the TCP goes, and when the gripper acts.
 
-Pure geometry (no MuJoCo): a :class:`twin.robot.plan.Step` becomes a *chain*, a list of
+Pure geometry (no MuJoCo): a :class:`twin.core.plan.Step` becomes a *chain*, a list of
 :class:`Line` (a straight TCP segment, hand pointing down) and :class:`Grip` (open or close)
-items, in order. The heights are those of :mod:`twin.robot.grasp_geometry` (TCP above the surface
+items, in order. The heights are those of :mod:`twin.core.grasp_geometry` (TCP above the surface
 the piece stands on), the squares those of :mod:`twin.board_geometry`:
 
 * ``slide``: descend over the source, close, slide to the target at the slide height, set the
@@ -27,8 +27,8 @@ import numpy as np
 
 from twin import config
 from twin.board_geometry import square_centre_world
-from twin.robot import grasp_geometry
-from twin.robot.plan import Step
+from twin.core import grasp_geometry
+from twin.core.plan import Step
 
 #: Drop points in the capture box, relative to its centre (m): captured pieces are spread out.
 BOX_DROP_OFFSETS = tuple((dx, dy) for dy in (-0.05, 0.0, 0.05) for dx in (-0.035, 0.035))
@@ -160,7 +160,7 @@ def step_chain(step: Step, piece_name: str, pose: config.BoardPose, *,
     """Return the chain of a planned step.
 
     Args:
-        step: The step (:func:`twin.robot.plan.plan_move`).
+        step: The step (:func:`twin.core.plan.plan_move`).
         piece_name: The placement name of the piece it handles.
         pose: The board's pose.
         source_xy: Where the piece stands, for a reserve piece (world x, y); board pieces are

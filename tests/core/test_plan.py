@@ -1,4 +1,4 @@
-"""Tests of twin.robot.plan: a chess move as the robot's primitive steps."""
+"""Tests of twin.core.plan: a chess move as the robot's primitive steps."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import chess.pgn
 import pytest
 
 from twin.errors import IllegalMoveError, PlanError, TwinError
-from twin.robot.hop import slide_obstacles
-from twin.robot.plan import Step, apply_steps, plan_move
+from twin.core.hop import slide_obstacles
+from twin.core.plan import Step, apply_steps, plan_move
 
 from playouts import CRAFTED_FENS, random_playout_positions
 

@@ -11,7 +11,7 @@ promotion uses a reserve piece. The steps, in order:
 * promotion: ``remove`` of a captured piece if any, ``remove`` of the pawn, then
   ``place_reserve`` of a reserve piece of the promoted type on the target square.
 
-Whether a move slides or hops is decided by :func:`twin.robot.hop.slide_obstacles` on the board as
+Whether a move slides or hops is decided by :func:`twin.core.hop.slide_obstacles` on the board as
 it is at that step, after the earlier steps. Standard chess only (no Chess960 castling).
 """
 
@@ -24,7 +24,7 @@ from typing import Literal
 import chess
 
 from twin.errors import PlanError
-from twin.robot.hop import (
+from twin.core.hop import (
     DEFAULT_CLEARANCE,
     captured_square,
     castling_squares,
@@ -69,7 +69,7 @@ def plan_move(
         board: The position before the move (left unchanged).
         move: A legal move in that position.
         clearance: Sweep radius in metres for the hop decisions (see
-            :func:`twin.robot.hop.slide_obstacles`).
+            :func:`twin.core.hop.slide_obstacles`).
 
     Returns:
         The steps; applying them with :func:`apply_steps` to ``board.piece_map()`` gives the

@@ -10,7 +10,7 @@ decides from the geometry of the board for every piece, and keeps the real rule 
   from the source square's centre to the target square's centre, dilated by a sweep radius
   ``max(clearance, base radius of the moving piece)``. The default clearance is the footprint
   of the gripper *closed* on the piece, as it is during a slide
-  (:func:`twin.robot.grasp_geometry.slide_clearance`): seen from above each finger is a
+  (:func:`twin.core.grasp_geometry.slide_clearance`): seen from above each finger is a
   21 mm (depth, along the closing direction) x 25 mm (width) block whose inner face stands at
   the finger's opening on the piece; the hand's yaw, held during a slide (the fingers close
   along one of the board's diagonals, :mod:`twin.robot.arm_planner`), makes any angle with the
@@ -29,7 +29,7 @@ decides from the geometry of the board for every piece, and keeps the real rule 
   across, or one across then two along) is occupied: the real robot's rule, OR-ed with the sweep.
 
 At the level of a chess move (:func:`path_obstacles`, :func:`needs_hop`) the board is taken as the
-robot finds it when it slides (the order of :mod:`twin.robot.plan`): a captured piece (the one on
+robot finds it when it slides (the order of :mod:`twin.core.plan`): a captured piece (the one on
 the target square, or the passed pawn of an en passant capture) has already been removed; when
 castling, the king moves first, so the rook passes over the king's new square and always hops; a
 promotion slides nothing (the pawn is taken off the board and a reserve piece set down from above).
@@ -47,7 +47,7 @@ import chess
 from twin import config
 from twin.board_geometry import square_centre_board
 from twin.errors import IllegalMoveError
-from twin.robot.grasp_geometry import slide_clearance
+from twin.core.grasp_geometry import slide_clearance
 
 DEFAULT_CLEARANCE = slide_clearance()
 """Default sweep radius in metres (0.0319): the closed gripper's footprint radius on the widest grip."""

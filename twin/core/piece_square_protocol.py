@@ -54,7 +54,7 @@ from typing import Literal, NamedTuple
 
 import chess
 
-from twin.datagen.errors import DatagenError
+from twin.errors import TwinError
 
 __all__ = [
     "START_LAYOUT",
@@ -108,7 +108,7 @@ KeyGrid = Literal["3x3", "4x4"]
 TrainSet = Literal["d", "d+r", "d+rr"]
 
 
-class PieceSquareError(DatagenError, ValueError):
+class PieceSquareError(TwinError, ValueError):
     """An argument outside the piece-square protocol (name, index, key-square grid, set)."""
 
 

@@ -1,11 +1,11 @@
 """Where the fingers hold each piece, how far they stay open on it, and the gripper's footprint.
 
-Pure geometry of the printed fingers (:mod:`twin.assets.gripper`) and the pieces' collision
-primitives (:func:`twin.assets.pieces.piece_collision`); no MuJoCo model.
+Pure geometry of the printed fingers (:mod:`twin.core.gripper_shape`) and the pieces' collision
+primitives (:func:`twin.core.piece_collision.piece_collision`); no MuJoCo model.
 
 * **Grasp height** (:func:`grasp_height`): the TCP, at the centre of the notched pad, at the
   middle of the piece's grip band, raised where the pad's lower edge would otherwise reach the
-  piece's base disk (see :mod:`twin.robot.motion_config`). For the pawn, bishop, queen and king
+  piece's base disk (see :mod:`twin.core.motion_config`). For the pawn, bishop, queen and king
   the pad then touches only the stem; for the knight and the rook, whose band is lower than the
   pad is tall, its upper part also touches the wider primitive above the band.
 * **Grip radius** (:func:`grip_radius`): the largest radial extent of the piece over the pad's
@@ -29,13 +29,13 @@ import chess
 import numpy as np
 
 from twin import config
-from twin.assets import gripper, pieces
-from twin.robot import motion_config
+from twin.core import gripper_shape, motion_config, piece_shapes
+from twin.core.piece_collision import CollisionPrimitive, piece_collision
 
 
 def base_disk_top(piece_type: chess.PieceType) -> float:
     """Return the height of the top of a piece's base disk (its lowest collision primitive), m."""
-    prim = pieces.piece_collision(piece_type)[0]
+    prim = piece_collision(piece_type)[0]
     return prim.pos[2] + prim.size[1]
 
 
@@ -44,9 +44,9 @@ def grasp_height(piece_type: chess.PieceType) -> float:
     """Return the TCP's height above the surface a piece stands on when the fingers grip it, m.
 
     The pad's centre at the middle of the grip band, or higher where its lower edge would come
-    within :data:`~twin.robot.motion_config.BASE_DISK_CLEARANCE` of the base disk.
+    within :data:`~twin.core.motion_config.BASE_DISK_CLEARANCE` of the base disk.
     """
-    band = pieces.grip_band(piece_type)
+    band = piece_shapes.grip_band(piece_type)
     lowest = (base_disk_top(piece_type) + motion_config.BASE_DISK_CLEARANCE
               + motion_config.PAD_HALF_HEIGHT)
     return max(band.z_mid, lowest)
@@ -73,7 +73,7 @@ def pad_span(piece_type: chess.PieceType) -> tuple[float, float]:
     return centre - motion_config.PAD_HALF_HEIGHT, centre + motion_config.PAD_HALF_HEIGHT
 
 
-def _radial_extent(prim: pieces.CollisionPrimitive, z_low: float, z_high: float) -> float:
+def _radial_extent(prim: CollisionPrimitive, z_low: float, z_high: float) -> float:
     """Return a primitive's largest distance from the piece axis within a height range (0: none)."""
     lo, hi = prim.aabb()
     if hi[2] <= z_low or lo[2] >= z_high:
@@ -91,18 +91,18 @@ def _radial_extent(prim: pieces.CollisionPrimitive, z_low: float, z_high: float)
 def grip_radius(piece_type: chess.PieceType) -> float:
     """Return the largest radial extent of a piece over the pad's height at the grasp, m."""
     z_low, z_high = pad_span(piece_type)
-    return max(_radial_extent(p, z_low, z_high) for p in pieces.piece_collision(piece_type)[1:])
+    return max(_radial_extent(p, z_low, z_high) for p in piece_collision(piece_type)[1:])
 
 
 def finger_opening(radius: float) -> float:
     """Return the finger joint position (m) at which the V notch closes on a cylinder of a radius."""
     half_angle = math.radians(config.FINGER_NOTCH_ANGLE_DEG) / 2
-    return max(radius / math.sin(half_angle) - gripper.notch_depth(), 0.0)
+    return max(radius / math.sin(half_angle) - gripper_shape.notch_depth(), 0.0)
 
 
 def stem_opening(piece_type: chess.PieceType) -> float:
     """Return the finger joint position (m) on a piece's grip band (the narrowest grip)."""
-    return finger_opening(pieces.grip_band(piece_type).radius)
+    return finger_opening(piece_shapes.grip_band(piece_type).radius)
 
 
 def expected_opening(piece_type: chess.PieceType) -> float:

@@ -1,4 +1,4 @@
-"""Tests of twin.robot.movecode: the real robot's nine-character move code."""
+"""Tests of twin.core.movecode: the real robot's nine-character move code."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ import chess.pgn
 import pytest
 
 from twin.errors import IllegalMoveError, MoveCodeError, TwinError
-from twin.robot.hop import needs_hop
-from twin.robot.movecode import MoveCode, decode, encode, encode_uci
-from twin.robot.plan import plan_move
+from twin.core.hop import needs_hop
+from twin.core.movecode import MoveCode, decode, encode, encode_uci
+from twin.core.plan import plan_move
 
 from playouts import CRAFTED_FENS, random_playout_positions
 

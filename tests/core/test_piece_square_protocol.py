@@ -1,4 +1,4 @@
-"""Tests of twin.datagen.piece_square_protocol: the real piece-square set's layouts and subsets."""
+"""Tests of twin.core.piece_square_protocol: the real piece-square set's layouts and subsets."""
 
 from __future__ import annotations
 
@@ -8,8 +8,7 @@ from pathlib import Path
 import chess
 import pytest
 
-from twin.datagen import piece_square_protocol as psp
-from twin.datagen.errors import DatagenError
+from twin.core import piece_square_protocol as psp
 from twin.errors import TwinError
 
 P = chess.Piece.from_symbol
@@ -103,7 +102,7 @@ def test_image_names():
 def test_bad_names_are_typed_errors(bad):
     with pytest.raises(psp.ImageNameError) as info:
         psp.parse_image_name(bad)
-    assert isinstance(info.value, DatagenError) and isinstance(info.value, TwinError)
+    assert isinstance(info.value, TwinError)
     assert isinstance(info.value, ValueError)
 
 

@@ -6,7 +6,7 @@ code has 9 characters. A promotion's UCI move has 5 characters (``e7e8q``: the p
 letter last), so its code has 10 (``d7c8q01001``: a promotion with capture). The flags follow
 python-chess: an en passant capture is also a capture (``e5d601010``), castling is written with
 the king's move (``e1g100100`` would be a castling without hop; the twin's castling always hops,
-see :mod:`twin.robot.hop`).
+see :mod:`twin.core.hop`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import chess
 
 from twin.errors import MoveCodeError
-from twin.robot.hop import needs_hop, require_legal
+from twin.core.hop import needs_hop, require_legal
 
 FLAG_NAMES = ("hop", "capture", "castling", "en_passant", "promotion")
 """The five flags in the order in which they follow the UCI move."""
@@ -58,7 +58,7 @@ def encode(board: chess.Board, move: chess.Move, *, hop: bool | None = None) -> 
     Args:
         board: The position before the move.
         move: A legal move in that position.
-        hop: The hop flag; None (default) decides it with :func:`twin.robot.hop.needs_hop`.
+        hop: The hop flag; None (default) decides it with :func:`twin.core.hop.needs_hop`.
 
     Raises:
         IllegalMoveError: The move is not legal on the board (the message names the move and the

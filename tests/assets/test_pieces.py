@@ -1,4 +1,4 @@
-"""Tests of the generated Staunton pieces (twin.assets.pieces)."""
+"""Tests of the generated Staunton pieces' meshes (twin.assets.pieces), against their shape."""
 
 from __future__ import annotations
 
@@ -19,10 +19,12 @@ from shapely.ops import polygonize, unary_union
 
 from twin.assets import pieces
 from twin.config import GRIPPER_OPEN_WIDTH, PIECE_DIMENSIONS
+from twin.core import piece_shapes
+from twin.core.piece_collision import piece_collision
 
 ALL = [chess.PAWN, chess.KNIGHT, chess.BISHOP, chess.ROOK, chess.QUEEN, chess.KING]
 MM = 1e-3
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _section(mesh: trimesh.Trimesh, z: float) -> tuple[np.ndarray, list[Polygon]]:
@@ -83,7 +85,7 @@ def test_face_count_in_range(piece_type):
 def test_deterministic_and_cached_copies():
     for piece_type in ALL:
         a, b = pieces.piece_mesh(piece_type), pieces.piece_mesh(piece_type)
-        fresh = pieces._build_piece_mesh(piece_type)
+        fresh = pieces.build_piece_mesh(piece_type)
         assert a is not b
         np.testing.assert_array_equal(a.vertices, b.vertices)
         np.testing.assert_array_equal(a.faces, b.faces)
@@ -117,7 +119,7 @@ def test_deterministic_across_processes():
 def test_build_is_fast():
     start = time.perf_counter()
     for piece_type in ALL:
-        pieces._build_piece_mesh(piece_type)
+        pieces.build_piece_mesh(piece_type)
     assert time.perf_counter() - start < 2.0
 
 
@@ -145,11 +147,11 @@ def test_king_cross_lies_in_xz_plane():
 def test_rook_has_battlements():
     height, _ = PIECE_DIMENSIONS[chess.ROOK]
     mesh = pieces.piece_mesh(chess.ROOK)
-    z = height - 0.5 * pieces.ROOK_NOTCH_DEPTH * height
+    z = height - 0.5 * piece_shapes.ROOK_NOTCH_DEPTH * height
     _, merlons = _section(mesh, z)
-    assert len(merlons) == pieces.ROOK_NOTCH_COUNT
+    assert len(merlons) == piece_shapes.ROOK_NOTCH_COUNT
     # Below the notches the wall is a full ring.
-    _, ring = _section(mesh, height - 1.2 * pieces.ROOK_NOTCH_DEPTH * height)
+    _, ring = _section(mesh, height - 1.2 * piece_shapes.ROOK_NOTCH_DEPTH * height)
     full = unary_union(ring)
     assert sum(p.area for p in merlons) < 0.85 * full.area
 
@@ -157,7 +159,7 @@ def test_rook_has_battlements():
 def test_bishop_slit_breaks_symmetry():
     height, _ = PIECE_DIMENSIONS[chess.BISHOP]
     mesh = pieces.piece_mesh(chess.BISHOP)
-    _, polys = _section(mesh, pieces.BISHOP_SLIT_Z * height)
+    _, polys = _section(mesh, piece_shapes.BISHOP_SLIT_Z * height)
     shape = unary_union(polys)
     assert shape.convex_hull.area - shape.area > 2 * MM**2
     # The slit is on the front (+y).
@@ -168,17 +170,17 @@ def test_queen_coronet():
     height, width = PIECE_DIMENSIONS[chess.QUEEN]
     mesh = pieces.piece_mesh(chess.QUEEN)
     v = mesh.vertices
-    crown_r = pieces.QUEEN_CROWN_RADIUS * width / 2
+    crown_r = piece_shapes.QUEEN_CROWN_RADIUS * width / 2
     out = v[(np.hypot(v[:, 0], v[:, 1]) > crown_r + 0.3 * MM) & (v[:, 2] > 0.7 * height)]
-    step = 2 * math.pi / pieces.QUEEN_CORONET_COUNT
-    sector = np.round(np.arctan2(out[:, 1], out[:, 0]) / step) % pieces.QUEEN_CORONET_COUNT
+    step = 2 * math.pi / piece_shapes.QUEEN_CORONET_COUNT
+    sector = np.round(np.arctan2(out[:, 1], out[:, 0]) / step) % piece_shapes.QUEEN_CORONET_COUNT
     sectors = np.unique(sector)
-    assert len(sectors) == pieces.QUEEN_CORONET_COUNT
+    assert len(sectors) == piece_shapes.QUEEN_CORONET_COUNT
 
 
 @pytest.mark.parametrize("piece_type", ALL)
 def test_grip_band_fits_gripper_and_matches_mesh(piece_type):
-    band = pieces.grip_band(piece_type)
+    band = piece_shapes.grip_band(piece_type)
     mesh = pieces.piece_mesh(piece_type)
     assert 12 * MM - 1e-9 <= 2 * band.radius <= GRIPPER_OPEN_WIDTH - 6 * MM
     assert 0 < band.z_low < band.z_high < PIECE_DIMENSIONS[piece_type][0]
@@ -190,14 +192,14 @@ def test_grip_band_fits_gripper_and_matches_mesh(piece_type):
     # From the band up, everything fits between the open fingers (king, queen: above the flange).
     above = mesh.vertices[mesh.vertices[:, 2] >= band.z_low]
     assert np.hypot(above[:, 0], above[:, 1]).max() < GRIPPER_OPEN_WIDTH / 2 - 1 * MM
-    assert band.z_low > pieces.BASE_DISK_HEIGHT * PIECE_DIMENSIONS[piece_type][1]
+    assert band.z_low > piece_shapes.BASE_DISK_HEIGHT * PIECE_DIMENSIONS[piece_type][1]
 
 
 @pytest.mark.parametrize("piece_type", ALL)
 def test_collision_primitives(piece_type):
     height, width = PIECE_DIMENSIONS[piece_type]
-    prims = pieces.piece_collision(piece_type)
-    band = pieces.grip_band(piece_type)
+    prims = piece_collision(piece_type)
+    band = piece_shapes.grip_band(piece_type)
     lo, hi = pieces.piece_mesh(piece_type).bounds
     assert len(prims) >= 3
     for prim in prims:
@@ -222,12 +224,6 @@ def test_collision_primitives(piece_type):
     assert len(stems) == 1
     top = max(p.aabb()[1][2] for p in prims)
     assert abs(top - height) < 5 * MM
-
-
-def test_knight_head_collision_is_forward():
-    head = pieces.piece_collision(chess.KNIGHT)[-1]
-    assert head.kind == "box"
-    assert head.pos[1] > 0
 
 
 def test_pieces_are_distinguishable_by_volume():
@@ -256,10 +252,6 @@ def test_materials():
         white.rgba = (0, 0, 0, 1)  # frozen
 
 
-def test_names_and_bad_type():
-    names = ["pawn", "knight", "bishop", "rook", "queen", "king"]
-    assert [pieces.piece_name(t) for t in ALL] == names
+def test_bad_type():
     with pytest.raises(ValueError):
         pieces.piece_mesh(0)
-    with pytest.raises(ValueError):
-        pieces.grip_band(7)

@@ -13,14 +13,14 @@ Franka *flange* frame (``panda_link8``), in its own board frame:
 * it grasps with 10 N (``GraspGoal(force=10)``) and opens to 35 mm.
 
 These heights do not transfer to the twin one-to-one: the twin's fingers grip each piece's
-cylindrical grip band (:func:`twin.assets.pieces.grip_band`), whose height depends on the piece,
-and its TCP (the ``panda/tcp`` site, between the finger pads' centres) is 0.128 m below the
+cylindrical grip band (:func:`twin.core.piece_shapes.grip_band`), whose height depends on the
+piece, and its TCP (the ``panda/tcp`` site, between the finger pads' centres) is 0.128 m below the
 flange, 0.235 m below ``link7``. The twin therefore defines *TCP heights above the surface the
 piece stands on* (the board top, or the table for reserve pieces):
 
 * **grasp**: the pad's centre at the middle of the grip band, raised where needed so that the
   pad's lower edge clears the piece's base disk (the collision primitive under the band) by
-  :data:`BASE_DISK_CLEARANCE`; see :func:`twin.robot.grasp_geometry.grasp_height`;
+  :data:`BASE_DISK_CLEARANCE`; see :func:`twin.core.grasp_geometry.grasp_height`;
 * **approach / hop / carry**: the grasp height plus :data:`APPROACH_CLEARANCE` (the real robot's
   0.095 m descent): the carried piece's base clears the board by 95 mm, 17 mm above a king;
 * **slide**: the grasp height plus :data:`SLIDE_LIFT` (the real robot's slide lift);
@@ -33,7 +33,7 @@ the planner picks the one the arm reaches best, :mod:`twin.robot.arm_planner`). 
 closes them along the ranks, but it grasps about 11 mm higher on the piece; at the twin's grasp
 height the open fingertips come down beside the neighbouring pieces' base disks, and along a
 diagonal even a king's base on an orthogonally adjacent square stays 2.9 mm clear of the open
-fingers (:mod:`twin.robot.grasp_geometry`), where along a rank it would overlap by 8.5 mm.
+fingers (:mod:`twin.core.grasp_geometry`), where along a rank it would overlap by 8.5 mm.
 """
 
 from __future__ import annotations

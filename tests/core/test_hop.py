@@ -1,4 +1,4 @@
-"""Tests of twin.robot.hop: hop or slide, from the occupancy along the path."""
+"""Tests of twin.core.hop: hop or slide, from the occupancy along the path."""
 
 from __future__ import annotations
 
@@ -8,9 +8,8 @@ import chess
 import pytest
 
 from twin import config
-from twin.errors import IllegalMoveError
-from twin.robot.grasp_geometry import expected_opening
-from twin.robot.hop import (
+from twin.core.grasp_geometry import expected_opening
+from twin.core.hop import (
     DEFAULT_CLEARANCE,
     base_radius,
     knight_path_squares,
@@ -18,6 +17,7 @@ from twin.robot.hop import (
     path_obstacles,
     slide_obstacles,
 )
+from twin.errors import IllegalMoveError
 
 from playouts import random_playout_positions
 
