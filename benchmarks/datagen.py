@@ -54,7 +54,7 @@ def stage_profile(width: int, height: int, images: int) -> dict:
     from twin.datagen.positions import self_play_positions
     from twin.datagen.randomize import draw_params
     from twin.datagen.sample import SampleMaker
-    from twin.datagen.sensor import encode_image, encode_labels
+    from twin.datagen.codec import encode_image, encode_labels
     from twin.datagen.settings import GenerationConfig, sample_seed
     from twin.scenes.builder import piece_body_name
 

@@ -23,9 +23,16 @@ from pathlib import Path
 import numpy as np
 
 import twin  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
+from twin import config
 from twin.errors import TwinError
-from twin.perception import pipeline
+from twin.perception.hand_eye import HandEyeError
+from twin.perception.localization_errors import SquareErrors, pose_dict, square_errors
+from twin.perception.localization_scene import (DEFAULT_MAX_SHIFT, DEFAULT_MAX_YAW_DEG,
+                                                LOCALIZATION_VIEW, CameraSettings,
+                                                build_localization_scene, randomize_lighting,
+                                                randomized_board_pose, seed_streams)
 from twin.perception.localize import add_pixel_noise
+from twin.perception.pipeline import localize_detections, localize_in_scene
 
 #: Targets of the issue, without injected calibration error.
 TARGET_MEAN_MM = 1.0
@@ -63,7 +70,7 @@ def _stats(values: list[float]) -> dict:
             "max": float(a.max()), "min": float(a.min())}
 
 
-def _summary(errors: list[pipeline.SquareErrors]) -> dict:
+def _summary(errors: list[SquareErrors]) -> dict:
     """Mean of the per-scene mean errors, max of the per-scene max errors, and their parts."""
     if not errors:
         return {"scenes": 0}
@@ -81,15 +88,15 @@ def _summary(errors: list[pipeline.SquareErrors]) -> dict:
 def _curve_fit(detections, K, T):
     """Fit with the default tolerances; None if they refuse (inconsistent markers)."""
     try:
-        return pipeline.localize_detections(detections, K, T)
+        return localize_detections(detections, K, T)
     except TwinError:
         return None
 
 
 def run_benchmark(
     scenes: int = 50,
-    captures: int = pipeline.DEFAULT_CAPTURES,
-    camera: pipeline.CameraSettings = pipeline.CameraSettings(),
+    captures: int = config.LOCALIZATION_CAPTURES,
+    camera: CameraSettings = CameraSettings(),
     seed: int = 0,
     fen: str = "startpos",
     progress: bool = True,
@@ -97,28 +104,28 @@ def run_benchmark(
     """Run the benchmark and return its results (see the module docstring)."""
     from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
 
-    base_errors: list[pipeline.SquareErrors] = []
-    curve_errors: dict[tuple[float, float], list[pipeline.SquareErrors]] = {
+    base_errors: list[SquareErrors] = []
+    curve_errors: dict[tuple[float, float], list[SquareErrors]] = {
         lv: [] for lv in HAND_EYE_LEVELS
     }
-    noise_errors: dict[float, list[pipeline.SquareErrors]] = {lv: [] for lv in CORNER_NOISE_LEVELS}
+    noise_errors: dict[float, list[SquareErrors]] = {lv: [] for lv in CORNER_NOISE_LEVELS}
     curve_failures: dict[tuple[float, float], int] = {lv: 0 for lv in HAND_EYE_LEVELS}
     noise_failures: dict[float, int] = {lv: 0 for lv in CORNER_NOISE_LEVELS}
     per_scene, failures = [], []
     t_build, t_render, t_localize = [], [], []
     t_all = time.perf_counter()
     for i in range(scenes):
-        place_rng, light_rng, noise_rng, he_rng = pipeline.seed_streams(seed * 100_003 + i, 4)
-        pose = pipeline.randomized_board_pose(place_rng)
+        place_rng, light_rng, noise_rng, he_rng = seed_streams(seed * 100_003 + i, 4)
+        pose = randomized_board_pose(place_rng)
         t0 = time.perf_counter()
-        scene = pipeline.build_localization_scene(fen, board_pose=pose, seed=seed * 100_003 + i,
-                                                  camera=camera)
+        scene = build_localization_scene(fen, board_pose=pose, seed=seed * 100_003 + i,
+                                         camera=camera)
         t_build.append(time.perf_counter() - t0)
-        pipeline.randomize_lighting(scene, light_rng)
+        randomize_lighting(scene, light_rng)
         renderer = SceneRenderer(scene)
         try:
-            result = pipeline.localize_in_scene(scene, captures=captures, camera=camera,
-                                                rng=noise_rng, renderer=renderer)
+            result = localize_in_scene(scene, captures=captures, camera=camera,
+                                       rng=noise_rng, renderer=renderer)
         except TwinError as exc:
             failures.append({"scene": i, "error": type(exc).__name__, "message": str(exc)})
             if progress:
@@ -129,26 +136,26 @@ def run_benchmark(
         t_render.append(result.timings_s["render"])
         t_localize.append(result.timings_s["localize"])
         base_errors.append(result.errors)
-        per_scene.append({"scene": i, **pipeline.pose_dict(pose),
+        per_scene.append({"scene": i, **pose_dict(pose),
                           "exposure": result.exposure, **result.errors.to_dict()})
-        K = intrinsics(scene, pipeline.LOCALIZATION_VIEW, camera.width, camera.height).matrix()
-        T = extrinsics(scene, pipeline.LOCALIZATION_VIEW)
+        K = intrinsics(scene, LOCALIZATION_VIEW, camera.width, camera.height).matrix()
+        T = extrinsics(scene, LOCALIZATION_VIEW)
         for level in HAND_EYE_LEVELS:
-            T_believed = pipeline.HandEyeError.random(*level, he_rng).apply(T)
+            T_believed = HandEyeError.random(*level, he_rng).apply(T)
             fit = _curve_fit(result.detections, K, T_believed)
             if fit is None:
                 curve_failures[level] += 1
-                fit = pipeline.localize_detections(result.detections, K, T_believed,
-                                                   **CURVE_TOLERANCES)
-            curve_errors[level].append(pipeline.square_errors(fit, result.true_pose))
+                fit = localize_detections(result.detections, K, T_believed,
+                                          **CURVE_TOLERANCES)
+            curve_errors[level].append(square_errors(fit, result.true_pose))
         for sigma in CORNER_NOISE_LEVELS:
             noisy = [add_pixel_noise(d, sigma, noise_rng)
                      for d in result.detections]
             fit = _curve_fit(noisy, K, T)
             if fit is None:
                 noise_failures[sigma] += 1
-                fit = pipeline.localize_detections(noisy, K, T, **CURVE_TOLERANCES)
-            noise_errors[sigma].append(pipeline.square_errors(fit, result.true_pose))
+                fit = localize_detections(noisy, K, T, **CURVE_TOLERANCES)
+            noise_errors[sigma].append(square_errors(fit, result.true_pose))
         if progress:
             e = result.errors
             print(f"scene {i:3d}: mean {e.mean_mm:5.2f} mm  max {e.max_mm:5.2f} mm  "
@@ -165,7 +172,7 @@ def run_benchmark(
             "captures": captures,
             "fen": fen,
             "seed": seed,
-            "view": pipeline.LOCALIZATION_VIEW,
+            "view": LOCALIZATION_VIEW,
             "camera": {
                 "width": camera.width,
                 "height": camera.height,
@@ -173,8 +180,8 @@ def run_benchmark(
                 "light_jitter": camera.light_jitter,
                 "auto_exposure": camera.auto_exposure,
             },
-            "board_placement": {"max_shift_mm": pipeline.DEFAULT_MAX_SHIFT * 1e3,
-                                "max_yaw_deg": pipeline.DEFAULT_MAX_YAW_DEG},
+            "board_placement": {"max_shift_mm": DEFAULT_MAX_SHIFT * 1e3,
+                                "max_yaw_deg": DEFAULT_MAX_YAW_DEG},
             "lighting": "each light x U(0.6, 1.4), direction +-15 deg, position +-15 cm",
             "curve_tolerances": CURVE_TOLERANCES,
         },
@@ -245,19 +252,19 @@ def main(argv: list[str] | None = None) -> int:
     """Run the benchmark from the command line; write the JSON."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=50)
-    parser.add_argument("--captures", type=int, default=pipeline.DEFAULT_CAPTURES)
-    parser.add_argument("--width", type=int, default=pipeline.CameraSettings().width)
-    parser.add_argument("--height", type=int, default=pipeline.CameraSettings().height)
-    parser.add_argument("--sensor-noise", type=float, default=pipeline.CameraSettings().sensor_noise)
+    parser.add_argument("--captures", type=int, default=config.LOCALIZATION_CAPTURES)
+    parser.add_argument("--width", type=int, default=CameraSettings().width)
+    parser.add_argument("--height", type=int, default=CameraSettings().height)
+    parser.add_argument("--sensor-noise", type=float, default=CameraSettings().sensor_noise)
     parser.add_argument("--no-auto-exposure", action="store_true",
                         help="render at the scene's own light levels")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--fen", default="startpos")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     args = parser.parse_args(argv)
-    camera = pipeline.CameraSettings(width=args.width, height=args.height,
-                                     sensor_noise=args.sensor_noise,
-                                     auto_exposure=not args.no_auto_exposure)
+    camera = CameraSettings(width=args.width, height=args.height,
+                            sensor_noise=args.sensor_noise,
+                            auto_exposure=not args.no_auto_exposure)
     results = run_benchmark(args.scenes, args.captures, camera, args.seed, args.fen)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2) + "\n")

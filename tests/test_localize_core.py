@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from twin import board_geometry, config
+from twin.core.transforms import look_at_opencv
 from twin.errors import BoardNotInViewError, InconsistentMarkersError, MarkersNotFoundError
 from twin.perception import localize, markers, projection
 
@@ -29,7 +30,7 @@ SUPERSAMPLE = 3
 def hover_camera(pose: config.BoardPose = NOMINAL, dx: float = 0.0) -> np.ndarray:
     """Camera HOVER_CAMERA_HEIGHT above the nominal board centre, straight down, rank 8 up."""
     eye = [pose.x + dx, pose.y, pose.z + config.HOVER_CAMERA_HEIGHT]
-    return projection.look_at(eye, [pose.x + dx, pose.y, pose.z], up=(0.0, 1.0, 0.0))
+    return look_at_opencv(eye, [pose.x + dx, pose.y, pose.z], up=(0.0, 1.0, 0.0))
 
 
 def _texel(x: float, y: float) -> tuple[int, int]:

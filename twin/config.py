@@ -59,6 +59,7 @@ PIECE_FRICTION = 0.6  # twin default, felt base on a lacquered board
 CAMERA_WIDTH = 1920  # px (SPEC)
 CAMERA_HEIGHT = 1080  # px (SPEC)
 CAMERA_FOVY_DEG = 54.0  # deg, vertical field of view (SPEC; about 85 deg horizontal at 16:9)
+LOCALIZATION_CAPTURES = 5  # SPEC: averages the marker positions over 5 captures
 # Hand-eye transform of the real robot (SPEC): intrinsic Z-X-Y Euler angles in degrees and a
 # translation in metres, of the camera's optical frame (OpenCV convention: z forward, y down)
 # in the Panda flange frame (franka_ros ``panda_link8``, 0.107 m along link7's z axis).

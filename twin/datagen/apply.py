@@ -1,7 +1,8 @@
 """Writes one image's parameters into the compiled pool scene: no rebuild, no physics step.
 
-:class:`Stage` moves the board body, poses the piece pool, sets the lights, the ambient light,
-the materials, the distractors and the arm (hence the hand camera), then runs ``mj_forward``.
+:class:`Stage` moves the board body, poses the piece pool, sets the lights and the ambient light
+(through :class:`twin.scenes.lights.SceneLights`), the materials, the distractors and the arm
+(hence the hand camera), then runs ``mj_forward``.
 Every field it touches is set for every image, from the parameters alone, so an image does not
 depend on the ones rendered before it in the same process.
 """
@@ -16,15 +17,14 @@ import mujoco
 import numpy as np
 
 from twin.datagen import props
-from twin.datagen.camera import CameraRig
-from twin.datagen.randomize import DISTRACTOR_KINDS, LIGHTS, SampleParams
+from twin.kinematics.camera_rig import CameraRig
+from twin.core.transforms import quat_z
+from twin.datagen.randomize import DISTRACTOR_KINDS, SampleParams
 from twin.scenes import placement as placement_mod
-from twin.scenes.builder import PARKED_GROUP, PANDA_PREFIX, TwinScene, pose_pool
+from twin.scenes.builder import PARKED_GROUP, PANDA_PREFIX, TwinScene
+from twin.scenes.pool import pose_pool
+from twin.scenes.lights import SceneLights
 from twin.scenes.placement import Placement
-
-
-def _quat_z(yaw: float) -> np.ndarray:
-    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 
 def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -60,9 +60,10 @@ class Stage:
     def __init__(self, scene: TwinScene):
         self.scene = scene
         m = scene.model
-        self.rig = CameraRig(scene)
+        self.rig = CameraRig(m, scene.data, prefix=PANDA_PREFIX,
+                             panda_path=scene.config.panda_path)
         self._board = m.body("board").id
-        self._lights = {name: m.light(name).id for name in LIGHTS}
+        self.lights = SceneLights(scene)
         self._mats = {name: m.mat(name).id for name in ("board", "piece_white", "piece_black")}
         self._table = m.geom("table").id
         self._wall = m.geom("dg_wall").id
@@ -75,25 +76,12 @@ class Stage:
         m.mat_specular[mat_id] = specular
         m.mat_shininess[mat_id] = shininess
 
-    def _apply_lights(self, params: SampleParams) -> None:
-        m = self.scene.model
-        for light in params.lights:
-            i = self._lights[light.name]
-            m.light_active[i] = light.active
-            m.light_type[i] = (mujoco.mjtLightType.mjLIGHT_DIRECTIONAL if light.directional
-                               else mujoco.mjtLightType.mjLIGHT_SPOT)
-            m.light_pos[i] = light.pos
-            m.light_dir[i] = light.dir
-            m.light_diffuse[i] = light.diffuse
-            m.light_specular[i] = light.specular
-            m.light_castshadow[i] = light.castshadow
-            m.light_cutoff[i] = light.cutoff_deg
-            m.light_exponent[i] = light.exponent
-        m.vis.headlight.ambient[:] = params.ambient
-        m.vis.headlight.diffuse[:] = 0.5 * params.ambient
-        m.vis.headlight.specular[:] = 0.0
+    def apply_lights(self, params: SampleParams) -> None:
+        """Set the scene's lights and its ambient light from the parameters."""
+        self.lights.apply(params.lights, params.ambient)
 
-    def _apply_materials(self, params: SampleParams) -> None:
+    def apply_materials(self, params: SampleParams) -> None:
+        """Set the board's, the pieces', the table's and the wall's materials."""
         m = self.scene.model
         for name, mat_id in self._mats.items():
             mat = params.materials[name]
@@ -104,14 +92,15 @@ class Stage:
             m.geom_matid[geom] = mat_id
             self._set_material(mat_id, mat.rgba, mat.specular, mat.shininess)
 
-    def _apply_distractors(self, params: SampleParams) -> None:
+    def apply_distractors(self, params: SampleParams) -> None:
+        """Put the active distractors on the table, park the others."""
         m = self.scene.model
         for slot, ((body, geom), d) in enumerate(zip(self._distractors, params.distractors)):
             if not d.active:
                 m.body_pos[body] = props.distractor_parking(slot)
                 m.geom_group[geom] = PARKED_GROUP
                 continue
-            quat = _quat_z(d.yaw)
+            quat = quat_z(d.yaw)
             if d.kind == "capsule":
                 quat = _quat_mul(quat, _LIE_DOWN)
             m.body_pos[body] = d.pos
@@ -129,14 +118,14 @@ class Stage:
         m = self.scene.model
         pose = params.pose()
         m.body_pos[self._board, :2] = pose.x, pose.y
-        m.body_quat[self._board] = _quat_z(pose.yaw)
+        m.body_quat[self._board] = quat_z(pose.yaw)
         offsets = {chess.parse_square(sq): tuple(v) for sq, v in params.offsets.items()}
         yaws = {chess.parse_square(sq): v for sq, v in params.yaws.items()}
         placements = placement_mod.place_pieces(board, pose, offsets=offsets, yaws=yaws)
         posed = pose_pool(self.scene, board, placements, pose)
-        self._apply_lights(params)
-        self._apply_materials(params)
-        self._apply_distractors(params)
+        self.apply_lights(params)
+        self.apply_materials(params)
+        self.apply_distractors(params)
         return Staged(posed, self.move_camera(params))
 
     def move_camera(self, params: SampleParams) -> np.ndarray:

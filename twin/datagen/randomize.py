@@ -17,14 +17,13 @@ import chess
 import numpy as np
 
 from twin import config
+from twin.scenes.sensor import NOISE_MARGIN
 
 #: Distractor slots in the scene: one primitive kind each (see :mod:`twin.datagen.props`).
 DISTRACTOR_KINDS = ("box", "cylinder", "sphere", "capsule", "box", "cylinder")
 #: Table and wall looks (see :mod:`twin.datagen.props`): a material name per look.
 TABLE_LOOKS = ("plain", "wood", "speckle", "fabric")
 WALL_LOOKS = ("plain", "speckle")
-#: Largest shift (px) of the sensor's noise pattern (:mod:`twin.datagen.sensor`).
-NOISE_MARGIN = 64
 #: Lights of the scene that the generator drives (:func:`twin.scenes.builder._add_lights`).
 LIGHTS = ("key", "fill", "ceiling")
 
@@ -139,7 +138,7 @@ class DistractorParams:
 class CameraRequest:
     """Where the hand camera should be: a robot view plus a small world-frame shift and turn.
 
-    :mod:`twin.datagen.camera` turns it into arm joint angles; the labels hold the camera
+    :mod:`twin.kinematics.camera_rig` turns it into arm joint angles; the labels hold the camera
     pose that results.
     """
 
@@ -150,7 +149,7 @@ class CameraRequest:
 
 @dataclass
 class SensorParams:
-    """The sensor effects applied to the rendered image (:mod:`twin.datagen.sensor`).
+    """The sensor effects applied to the rendered image (:class:`twin.scenes.sensor.Sensor`).
 
     ``auto_gains`` (R, G, B) are not drawn: the sensor's automatic exposure and white balance
     set them from the rendered image (``exposure_stops`` and ``white_balance`` are the errors

@@ -15,10 +15,10 @@ import numpy as np
 from twin import config
 from twin.datagen import props
 from twin.datagen.apply import Stage
+from twin.datagen.codec import encode_depth, encode_image, encode_labels
 from twin.datagen.frames import OCCLUDER, FrameRenderer, RenderSettings
 from twin.datagen.randomize import (CameraRequest, SampleParams, draw_camera, draw_params,
                                     params_to_json)
-from twin.datagen.sensor import Sensor, encode_depth, encode_image, encode_labels
 from twin.core.piece_classes import LABEL_SYMBOLS
 from twin.datagen.settings import GenerationConfig, sample_seed
 from twin.datagen.visibility import VisibilityEstimator
@@ -26,6 +26,7 @@ from twin.perception.projection import BoardImageGeometry, project_board
 from twin.scenes import render
 from twin.scenes.builder import (PANDA_PREFIX, SceneConfig, TwinScene, build_scene,
                                  piece_body_name, pool_parking)
+from twin.scenes.sensor import Sensor
 
 #: Camera requests drawn per image before falling back to the unjittered view.
 MAX_CAMERA_DRAWS = 20

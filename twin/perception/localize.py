@@ -20,9 +20,10 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from twin import board_geometry, config
+from twin.core.transforms import make_transform, wrap_angle
 from twin.errors import BoardNotInViewError, InconsistentMarkersError, MarkersNotFoundError
 from twin.perception import markers as _markers
-from twin.perception.projection import make_transform, project_board
+from twin.perception.projection import project_board
 
 #: Default tolerances of :func:`fit_board` (twin defaults; the paper gives none).
 DISTANCE_TOLERANCE = 0.010  # m, |measured - expected| of each pairwise marker distance
@@ -141,10 +142,6 @@ def check_markers(
         )
 
 
-def _wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
-
-
 def fit_board(
     marker_world: dict[int, np.ndarray],
     distance_tol: float = DISTANCE_TOLERANCE,
@@ -200,7 +197,7 @@ def fit_board(
             f"board fit rms {rms:.2f} mm exceeds {rms_tol_mm:.2f} mm "
             f"(worst: id {worst}, {residuals_mm[worst]:.2f} mm)"
         )
-    pose = config.BoardPose(x=float(x), y=float(y), yaw=_wrap(float(yaw)), z=float(p[:, 2].mean()))
+    pose = config.BoardPose(x=float(x), y=float(y), yaw=wrap_angle(float(yaw)), z=float(p[:, 2].mean()))
     return BoardFit(
         pose=pose,
         residuals_mm=residuals_mm,

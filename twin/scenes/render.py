@@ -26,8 +26,9 @@ import mujoco
 import numpy as np
 
 from twin import config
+from twin.assets import robot
 from twin.errors import OutputError, UnknownViewError
-from twin.scenes import robot, views
+from twin.scenes import views
 from twin.scenes.builder import PANDA_PREFIX, UNDER_TABLE_GROUP, TwinScene
 
 #: The table-top geom (a box) whose upper face, when it fills an image, hides all below it.

@@ -1,4 +1,5 @@
-"""Board localization on rendered MuJoCo scenes: markers, fit, projection into other views, errors.
+"""Board localization on rendered MuJoCo scenes (:mod:`twin.perception.pipeline` and its scene,
+:mod:`twin.perception.localization_scene`): markers, fit, projection into other views, errors.
 
 Renders real scenes (software EGL on a CPU: each scene is built once per module and rendered at
 1280x720 or less). Figures checked against the simulator's ground truth.
@@ -19,12 +20,18 @@ from twin import board_geometry, config
 from twin.cli import main
 from twin.errors import BoardNotInViewError, InconsistentMarkersError, MarkersNotFoundError
 from twin.perception import markers, pipeline, projection
+from twin.perception.hand_eye import HandEyeError
+from twin.perception.localization_errors import square_errors
+from twin.perception.localization_scene import (CameraSettings, build_localization_scene,
+                                                set_arm_pose, true_board_pose, view_geometry)
+from twin.scenes.lights import SceneLights
 from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
+from twin.scenes.sensor import auto_exposure
 
 pytestmark = pytest.mark.slow
 
 W, H = 1280, 720
-CAMERA = pipeline.CameraSettings(width=W, height=H)
+CAMERA = CameraSettings(width=W, height=H)
 MOVED = config.BoardPose(
     x=config.BoardPose().x + 0.02,
     y=config.BoardPose().y - 0.01,
@@ -36,10 +43,10 @@ MOVED = config.BoardPose(
 @pytest.fixture(scope="module")
 def hover():
     """The default scene with the arm in the hover pose, a renderer and an exposed hover image."""
-    scene = pipeline.build_localization_scene(camera=CAMERA)
+    scene = build_localization_scene(camera=CAMERA)
     renderer = SceneRenderer(scene)
-    lights = pipeline.Lights(scene)
-    exposure = pipeline.auto_exposure(renderer, "hover", lights)
+    lights = SceneLights(scene)
+    exposure = auto_exposure(renderer, "hover", lights)
     image = renderer.render("hover", W, H)
     lights.restore()
     yield scene, renderer, image, exposure
@@ -49,7 +56,7 @@ def hover():
 def _true_marker_corners(scene, view: str, width: int, height: int) -> dict[int, np.ndarray]:
     K = intrinsics(scene, view, width, height).matrix()
     T = extrinsics(scene, view)
-    pose = pipeline.true_board_pose(scene)
+    pose = true_board_pose(scene)
     return {
         mid: projection.project_points(
             board_geometry.board_to_world(board_geometry.marker_corners_board(mid), pose), K, T
@@ -59,8 +66,8 @@ def _true_marker_corners(scene, view: str, width: int, height: int) -> dict[int,
 
 
 def test_ground_truth_is_the_built_pose():
-    scene = pipeline.build_localization_scene(board_pose=MOVED, camera=CAMERA)
-    truth = pipeline.true_board_pose(scene)
+    scene = build_localization_scene(board_pose=MOVED, camera=CAMERA)
+    truth = true_board_pose(scene)
     assert truth.x == pytest.approx(MOVED.x, abs=1e-9)
     assert truth.y == pytest.approx(MOVED.y, abs=1e-9)
     assert truth.yaw == pytest.approx(MOVED.yaw, abs=1e-9)
@@ -82,8 +89,8 @@ def test_markers_detected_where_the_true_camera_projects_them(hover):
 
 def test_captures_differ_and_repeat_with_the_seed(hover):
     scene, renderer, _, exposure = hover
-    camera = pipeline.CameraSettings(width=320, height=180)
-    lights = pipeline.Lights(scene)
+    camera = CameraSettings(width=320, height=180)
+    lights = SceneLights(scene)
     try:
         a = pipeline.capture_images(renderer, "hover", 2, camera, np.random.default_rng(1),
                                     lights, exposure)
@@ -97,7 +104,7 @@ def test_captures_differ_and_repeat_with_the_seed(hover):
 
 
 def test_fit_recovers_a_moved_and_turned_board():
-    scene = pipeline.build_localization_scene(board_pose=MOVED, camera=CAMERA)
+    scene = build_localization_scene(board_pose=MOVED, camera=CAMERA)
     result = pipeline.localize_in_scene(scene, captures=3, camera=CAMERA,
                                         rng=np.random.default_rng(2))
     fitted = result.fit.pose
@@ -120,11 +127,11 @@ def test_fit_recovers_a_moved_and_turned_board():
     K = intrinsics(scene, "hover", W, H).matrix()
     T = extrinsics(scene, "hover")
     shifted = pipeline.localize_detections(
-        result.detections, K, pipeline.HandEyeError((0.005, 0.0, 0.0)).apply(T))
+        result.detections, K, HandEyeError((0.005, 0.0, 0.0)).apply(T))
     assert (shifted.pose.x - fitted.x) * 1e3 == pytest.approx(5.0, abs=0.1)
     turned = pipeline.localize_detections(
-        result.detections, K, pipeline.HandEyeError(rotation_deg=(0.0, 1.0, 0.0)).apply(T))
-    err = pipeline.square_errors(turned, result.true_pose)
+        result.detections, K, HandEyeError(rotation_deg=(0.0, 1.0, 0.0)).apply(T))
+    err = square_errors(turned, result.true_pose)
     assert 5.0 < err.mean_mm < 20.0  # 1 deg at 0.6 m is about 10 mm
 
 
@@ -133,17 +140,17 @@ def test_fitted_grid_lands_on_the_board_in_the_ready_view(hover):
     result = pipeline.localize_in_scene(scene, captures=2, camera=CAMERA, renderer=renderer,
                                         rng=np.random.default_rng(3))
     w, h = 960, 540
-    pipeline.set_arm_pose(scene, "ready")
-    lights = pipeline.Lights(scene)
+    set_arm_pose(scene, "ready")
+    lights = SceneLights(scene)
     try:
-        exposure = pipeline.auto_exposure(renderer, "ready", lights)
-        (image,) = pipeline.capture_images(renderer, "ready", 1, pipeline.CameraSettings(w, h),
+        exposure = auto_exposure(renderer, "ready", lights)
+        (image,) = pipeline.capture_images(renderer, "ready", 1, CameraSettings(w, h),
                                            np.random.default_rng(4), lights, exposure)
     finally:
         lights.restore()
-        pipeline.set_arm_pose(scene, "hover")
-    fitted = pipeline.view_geometry(scene, result.fit, "ready", w, h)
-    true = pipeline.view_geometry(scene, result.true_pose, "ready", w, h)
+        set_arm_pose(scene, "hover")
+    fitted = view_geometry(scene, result.fit, "ready", w, h)
+    true = view_geometry(scene, result.true_pose, "ready", w, h)
     assert np.abs(fitted.corners_px - true.corners_px).max() < 3.0
     assert np.abs(fitted.grid_px - true.grid_px).max() < 3.0
     # ... and on the rendered board: the markers the ready view sees (the gripper's finger may
@@ -165,7 +172,7 @@ def test_covered_marker_raises_markers_not_found(hover):
     saved = scene.data.qpos[adr:adr + 7].copy()
     a1 = board_geometry.board_to_world(
         board_geometry.marker_centres_board()[config.MARKER_IDS["a1"]],
-        pipeline.true_board_pose(scene))
+        true_board_pose(scene))
     scene.data.qpos[adr:adr + 3] = a1  # a spare queen stands on the a1 marker
     mujoco.mj_forward(scene.model, scene.data)
     try:
@@ -179,7 +186,7 @@ def test_covered_marker_raises_markers_not_found(hover):
 def test_marker_out_of_view_raises_markers_not_found():
     # Moved 6 cm away from the robot and turned 8 deg: the h8 corner leaves the hover view.
     pose = config.BoardPose(x=0.0, y=config.BoardPose().y + 0.06, yaw=math.radians(8.0))
-    scene = pipeline.build_localization_scene(board_pose=pose, camera=CAMERA)
+    scene = build_localization_scene(board_pose=pose, camera=CAMERA)
     with pytest.raises(MarkersNotFoundError, match=r"id 3 \(h8\)"):
         pipeline.localize_in_scene(scene, captures=1, camera=CAMERA)
 
@@ -193,7 +200,7 @@ def test_camera_looking_away_raises_board_not_in_view(hover):
         with pytest.raises(BoardNotInViewError):
             pipeline.localize_in_scene(scene, captures=1, camera=CAMERA, renderer=renderer)
         with pytest.raises(BoardNotInViewError):
-            pipeline.view_geometry(scene, config.BoardPose(), "hover", W, H)
+            view_geometry(scene, config.BoardPose(), "hover", W, H)
     finally:
         cam.quat[:] = saved
         mujoco.mj_forward(scene.model, scene.data)
