@@ -28,6 +28,7 @@ from twin.datagen.errors import DiskFullError
 from twin.datagen.reader import SyntheticDataset
 from twin.datagen.run import generate
 from twin.datagen.settings import GenerationConfig
+from twin.files import is_disk_full
 from twin.perception import crops
 from twin.perception.markers import detect_markers
 from twin.perception.projection import project_points
@@ -267,7 +268,7 @@ def test_disk_full_keeps_the_complete_shards(tmp_path, monkeypatch):
         generate(tmp_path / "full", SMALL, workers=0, progress=False)
     names = sorted(p.name for p in (tmp_path / "full").iterdir())
     assert names == ["manifest.json", shards.shard_name(0)]
-    assert shards.is_disk_full(OSError(errno.ENOSPC, "No space left on device"))
+    assert is_disk_full(OSError(errno.ENOSPC, "No space left on device"))
     monkeypatch.setattr(shards, "_write_h5", real)
     report = generate(tmp_path / "full", None, workers=0, resume=True, progress=False)
     assert report.made == 2 and report.total == 4

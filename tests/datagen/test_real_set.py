@@ -1,14 +1,14 @@
-"""The real robot's data sets rendered in the twin: names, labels in the scene, yaws, cameras,
-the domain, resume, the game set and bad input (``twin datagen piece-square`` / ``game``).
+"""The real robot's data sets rendered in the twin: cameras, the CLI and manifest, names, resume,
+the game set and bad input (``twin datagen piece-square`` / ``game``).
 
-Small renders (480 x 270 and less) and a handful of photos each.
+Small renders (480 x 270 and less) and a handful of photos each. The domain and the renderer
+have their own tests (test_real_domain.py, test_real_render.py).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 from pathlib import Path
 
@@ -17,19 +17,16 @@ import cv2
 import numpy as np
 import pytest
 
-from twin import board_geometry, config
+from twin import config
 from twin.cli import main
-from twin.datagen import piece_square_protocol as protocol
+from twin.core import piece_square_protocol as protocol
 from twin.datagen import real_set
-from twin.datagen.errors import DatasetDirError, PgnError
-from twin.datagen.randomize import Ranges
-from twin.datagen.real_set import (REAL_DOMAIN, RealDomain, RealSetError, RealSetRenderer,
-                                   domain_gap, game_positions, png_complete, render_game_set,
-                                   render_piece_square, select_names)
-from twin.perception import crops
+from twin.datagen.errors import DatasetDirError, PgnError, RealSetError
+from twin.datagen.real_domain import REAL_DOMAIN, domain_gap
+from twin.datagen.real_names import game_positions, select_names
+from twin.datagen.real_set import png_complete, render_game_set, render_piece_square
 from twin.perception.markers import detect_markers
 from twin.perception.projection import project_board
-from twin.scenes.builder import piece_body_name
 
 W, H = 480, 270
 TINY_PGN = """[Event "one"]
@@ -55,12 +52,6 @@ def _error_line(capsys) -> str:
     return err[0]
 
 
-@pytest.fixture(scope="module")
-def renderer():
-    with RealSetRenderer("piece-square", W, H, seed=3) as r:
-        yield r
-
-
 @pytest.fixture()
 def tiny_pgn(tmp_path) -> Path:
     path = tmp_path / "tiny.pgn"
@@ -69,90 +60,8 @@ def tiny_pgn(tmp_path) -> Path:
 
 
 # ------------------------------------------------------------------------------------------
-# The domain
+# Cameras
 # ------------------------------------------------------------------------------------------
-def test_domain_lies_outside_the_training_ranges():
-    gap = domain_gap(REAL_DOMAIN)
-    for key in ("key_kelvin", "fill_kelvin", "key_elevation_deg", "ambient", "blur_sigma",
-                "noise_sigma", "white_balance_error", "gamma", "board_rgb", "white_rgb",
-                "black_rgb", "table_rgb", "piece_specular"):
-        assert key in gap, key
-    # A domain drawn from the training palette and ranges has (almost) no gap: the check can fail.
-    inside = dataclasses.replace(
-        REAL_DOMAIN, key_kelvin=4500.0, fill_kelvin=5000.0, key_intensity=0.6, fill_intensity=0.2,
-        key_elevation_deg=50.0, key_distance=1.6, key_cutoff_deg=35.0, fill_elevation_deg=40.0,
-        ambient=0.15, exposure_stops=0.0, gamma=1.0, white_balance=(1.02, 1.0, 0.99),
-        blur_sigma=0.8, noise_sigma=2.0, vignetting=0.0, board_rgb=(0.95, 0.90, 0.80),
-        board_specular=0.2, board_shininess=0.3, white_rgb=(0.93, 0.87, 0.74),
-        black_rgb=(0.08, 0.06, 0.05), piece_specular=0.3, piece_shininess=0.4,
-        table_rgb=(0.72, 0.72, 0.72), wall_rgb=(0.92, 0.92, 0.90))
-    assert set(domain_gap(inside)) == {"image_format"}
-    # Ranges widened to hold the real domain's lights close that part of the gap.
-    wide = Ranges(kelvin=(2000.0, 10000.0), ambient=(0.0, 0.3))
-    assert not {"key_kelvin", "fill_kelvin", "ambient"} & set(domain_gap(REAL_DOMAIN, wide))
-
-
-def test_domain_is_applied_to_the_scene(renderer):
-    m = renderer.scene.model
-    assert np.allclose(m.mat_rgba[m.mat("piece_black").id][:3], REAL_DOMAIN.black_rgb)
-    assert np.allclose(m.mat_rgba[m.mat("board").id][:3], REAL_DOMAIN.board_rgb)
-    key = m.light("key").id
-    assert m.light_castshadow[key]
-    colour = m.light_diffuse[key] / m.light_diffuse[key].max()
-    assert colour[2] < 0.6 * colour[0]  # 2,600 K: far warmer than the generator's 3,000 K+
-    assert not m.light_active[m.light("ceiling").id]
-    assert m.vis.headlight.ambient[0] == pytest.approx(REAL_DOMAIN.ambient)
-
-
-# ------------------------------------------------------------------------------------------
-# Piece-square photos: layouts and yaws in the scene, pixels, cameras
-# ------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", ["img_C0_R0_r0.png", "img_C3_R2_r1.png", "img_C7_R3_r4.png",
-                                  "img_C5_R1_r3.png"])
-def test_pieces_stand_on_the_labelled_squares_turned_by_the_protocol(renderer, name):
-    board = renderer.pose_layout(name)
-    fen, yaws = protocol.label_for_image(name)
-    assert board.board_fen() == fen
-    pose = renderer.pose
-    seen = {}
-    for start_square, place in renderer._start.items():
-        body = renderer.scene.data.body(piece_body_name(place.name))
-        xy_board = board_geometry.world_to_board(body.xpos, pose)[:2]
-        square = board_geometry.square_at_board(xy_board)
-        centre = board_geometry.square_centre_board(square)
-        assert np.allclose(xy_board, centre, atol=1e-9)  # on the square centre
-        assert body.xpos[2] == pytest.approx(pose.z)
-        R = body.xmat.reshape(3, 3)
-        yaw = math.atan2(R[1, 0], R[0, 0]) - pose.yaw
-        facing = 0.0 if place.piece.color == chess.WHITE else math.pi
-        error = math.remainder(yaw - facing - math.radians(yaws[square]), 2 * math.pi)
-        assert abs(error) < 1e-6, (chess.square_name(square), yaws[square])
-        seen[square] = place.piece
-    assert seen == chess.BaseBoard(fen).piece_map()
-
-
-def test_turned_knights_change_their_pixels_and_still_pawns_do_not(renderer):
-    record = renderer.camera_record()
-    geometry = project_board(renderer.pose, np.array(record["K"]), np.array(record["T_world_cam"]))
-    tops = {}
-    for k in (0, 1):
-        name = f"img_C0_R0_r{k}.png"
-        renderer.pose_layout(name)
-        rgb = cv2.cvtColor(renderer.render(name), cv2.COLOR_BGR2RGB)
-        smooth = cv2.GaussianBlur(rgb, (0, 0), 1.5).astype(np.float32)  # average out the noise
-        tops[k] = crops.piece_top_view(smooth, geometry)
-
-    def change(square: chess.Square) -> np.ndarray:
-        return np.abs(crops.piece_crop(tops[0], square) - crops.piece_crop(tops[1], square))
-
-    board = protocol.layout(0, 0)
-    assert board.piece_at(chess.B1).piece_type == chess.KNIGHT
-    assert board.piece_at(chess.A2).piece_type == chess.PAWN
-    knight, pawn = change(chess.B1), change(chess.A2)
-    assert knight.mean() > 2 * pawn.mean()
-    assert np.percentile(knight, 99) > 3 * np.percentile(pawn, 99)
-
-
 def test_cameras_json_puts_the_board_where_opencv_finds_the_markers(tmp_path):
     names = ["img_C0_R0_r0.png", "img_C2_R1_r2.png"]
     report = render_piece_square(tmp_path, width=W, height=H, images=names, progress=False)
@@ -251,11 +160,6 @@ def test_select_names_takes_names_and_globs():
         select_names(names, " , ")
 
 
-def test_domain_rejects_unknown_looks():
-    with pytest.raises(RealSetError):
-        RealDomain(table_look="marble")
-
-
 # ------------------------------------------------------------------------------------------
 # The game set
 # ------------------------------------------------------------------------------------------
@@ -290,22 +194,6 @@ def test_game_set_renders_positions_with_their_labels(tiny_pgn, tmp_path):
     with pytest.raises(DatasetDirError, match="games"):
         render_game_set(out, tiny_pgn, [2], width=320, height=180, images="g2_p000.png",
                         progress=False)
-
-
-def test_game_renderer_puts_the_position_on_the_board():
-    with RealSetRenderer("game", 160, 90) as r:
-        fen = "r1bqkbnr/pppp1ppp/2n5/1B2p3/4P3/5N2/PPPP1PPP/RNBQK2R b KQkq - 3 3"
-        board = r.pose_position(fen)
-        placed = {}
-        for place in r.scene.placements:
-            xy = board_geometry.world_to_board(r.scene.data.body(piece_body_name(place.name)).xpos,
-                                               r.pose)[:2]
-            square = board_geometry.square_at_board(xy)
-            assert np.allclose(xy, board_geometry.square_centre_board(square), atol=1e-9)
-            placed[square] = place.piece
-        assert placed == board.piece_map()
-        with pytest.raises(RealSetError):
-            r.pose_layout("img_C0_R0_r0.png")
 
 
 @pytest.mark.parametrize("games, text, needle", [

@@ -1,7 +1,7 @@
 """Synthetic data for the recognition classifiers: the twin's replacement of the paper's Isaac Sim.
 
 A data set is a folder with a ``manifest.json`` and HDF5 shards of labelled images of chess
-positions, rendered headless from a piece-pool scene (:func:`twin.scenes.builder.pose_pool`)
+positions, rendered headless from a piece-pool scene (:func:`twin.scenes.pool.pose_pool`)
 with every scene and sensor parameter randomized per image and recorded in the labels.
 
 Modules, in the order a sample is made:
@@ -10,11 +10,13 @@ Modules, in the order a sample is made:
 * :mod:`~twin.datagen.randomize`: the per-image parameters, drawn from a seed (no MuJoCo);
 * :mod:`~twin.datagen.props`: what the generator adds to the scene (table and wall materials,
   distractor objects);
-* :mod:`~twin.datagen.camera`: the arm configuration that puts the hand camera at a jittered view;
+* :mod:`twin.kinematics.camera_rig` (outside this package): the arm configuration that puts the
+  hand camera at a jittered view;
 * :mod:`~twin.datagen.apply`: the parameters written into the compiled model;
 * :mod:`~twin.datagen.frames`: one RGB and one segmentation render per image;
 * :mod:`~twin.datagen.visibility`: how much of each piece is hidden;
-* :mod:`~twin.datagen.sensor`: exposure, blur, noise and JPEG compression;
+* :mod:`twin.scenes.sensor` (the capture model): exposure, blur and noise;
+* :mod:`~twin.datagen.codec`: JPEG / PNG encoding of the images, labels and depth;
 * :mod:`~twin.datagen.sample`: all of the above for one index;
 * :mod:`~twin.datagen.shards` / :mod:`~twin.datagen.manifest`: storage;
 * :mod:`~twin.datagen.run`: worker processes, resume, progress;
@@ -23,11 +25,14 @@ Modules, in the order a sample is made:
 
 The paper's real sets, for fine-tuning and testing:
 
-* :mod:`~twin.datagen.piece_square_protocol`: the supplement's 160-photo protocol as data
-  (layouts, rotations, names, subsets D / R / S, key-square splits);
-* :mod:`~twin.datagen.real_set`: renders it (and the game set G) in a domain the synthetic set
-  does not cover;
-* :mod:`~twin.datagen.photo_set`: reads such a folder, or a user's own photos, into crops.
+* :mod:`twin.core.piece_square_protocol` (outside this package): the supplement's 160-photo
+  protocol as data (layouts, rotations, names, subsets D / R / S, key-square splits);
+* :mod:`~twin.datagen.real_set`: renders it (and the game set G) into resumable folders, in the
+  domain of :mod:`~twin.datagen.real_domain` (one the synthetic set does not cover), with the
+  photo names of :mod:`~twin.datagen.real_names` and the renderer of
+  :mod:`~twin.datagen.real_render`;
+* :mod:`twin.perception.photo_set` (outside this package): reads such a folder, or a user's own
+  photos, into crops.
 
 The layout of a data set is described in ``docs/datagen.md``.
 """

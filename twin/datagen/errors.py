@@ -1,16 +1,20 @@
-"""Errors of the synthetic data generator; each is a :class:`twin.errors.TwinError`."""
+"""Errors of the synthetic data generator; each is a :class:`twin.errors.TwinError`.
+
+:class:`PgnError` is the PGN reader's (:mod:`twin.core.pgn`), imported here with the others the
+generator raises.
+"""
 
 from __future__ import annotations
 
+from twin.core.pgn import PgnError
 from twin.errors import OutputError, TwinError
+
+__all__ = ["DatagenError", "PgnError", "NotEnoughPositionsError", "DatasetDirError",
+           "DiskFullError", "DatasetError", "RealSetError"]
 
 
 class DatagenError(TwinError):
     """Base class of the generator's user errors."""
-
-
-class PgnError(DatagenError, ValueError):
-    """A PGN file that is missing, unreadable or holds no game python-chess can parse."""
 
 
 class NotEnoughPositionsError(DatagenError, ValueError):
@@ -27,3 +31,7 @@ class DiskFullError(DatagenError, OutputError):
 
 class DatasetError(DatagenError, ValueError):
     """A data set folder that cannot be read (no manifest, wrong format, missing shard)."""
+
+
+class RealSetError(DatagenError, ValueError):
+    """An argument of a real-set render that cannot be used (image names, game numbers, size)."""

@@ -24,6 +24,7 @@ from twin.datagen.errors import DatasetError
 from twin.datagen.positions import SPLITS, Position
 from twin.datagen.settings import FORMAT, FORMAT_VERSION, GenerationConfig
 from twin.datagen.shards import shard_name
+from twin.files import write_atomic
 
 #: File name of the manifest in a data set folder.
 MANIFEST = "manifest.json"
@@ -67,19 +68,9 @@ class Manifest:
         }, indent=1)
 
     def write(self, folder: str | os.PathLike) -> Path:
-        """Write ``manifest.json`` atomically (temporary file, fsync, rename)."""
-        folder = Path(folder)
-        tmp = folder / f".{MANIFEST}.tmp-{os.getpid()}"
-        try:
-            with open(tmp, "w") as f:
-                f.write(self.to_json())
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, folder / MANIFEST)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
-        return folder / MANIFEST
+        """Write ``manifest.json`` atomically (:func:`twin.files.write_atomic`: temporary file,
+        fsync, rename)."""
+        return write_atomic(Path(folder) / MANIFEST, self.to_json().encode())
 
 
 def read_manifest(folder: str | os.PathLike) -> Manifest:

@@ -9,18 +9,16 @@ cut 80/10/10, so no position is in two splits.
 
 from __future__ import annotations
 
-import io
 import os
 from collections import Counter
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import chess
-import chess.pgn
 import numpy as np
 
-from twin.datagen.errors import NotEnoughPositionsError, PgnError
+from twin.core.pgn import PgnError, iter_games
+from twin.datagen.errors import NotEnoughPositionsError
 
 #: Split names and their shares.
 SPLITS = ("train", "val", "test")
@@ -65,30 +63,6 @@ def fits_pool(board: chess.Board | str, pool: dict[int, int] | None = None) -> b
     return all(n <= pool[chess.Piece.from_symbol(c).piece_type] for c, n in counts.items())
 
 
-def _games(path: Path) -> Iterator[chess.pgn.Game]:
-    try:
-        text = path.read_text(encoding="utf-8", errors="strict")
-    except FileNotFoundError:
-        raise PgnError(f"PGN file not found: {path}") from None
-    except IsADirectoryError:
-        raise PgnError(f"{path} is a folder, not a PGN file") from None
-    except UnicodeDecodeError:
-        try:
-            text = path.read_text(encoding="latin-1")
-        except OSError as exc:
-            raise PgnError(f"cannot read {path}: {exc.strerror or exc}") from None
-    except OSError as exc:
-        raise PgnError(f"cannot read {path}: {exc.strerror or exc}") from None
-    if "\x00" in text:
-        raise PgnError(f"{path} is not a PGN file (binary data)")
-    stream = io.StringIO(text)
-    while True:
-        game = chess.pgn.read_game(stream)
-        if game is None:
-            return
-        yield game
-
-
 def pgn_positions(path: str | os.PathLike) -> dict[str, str]:
     """Return every distinct position of every game of a PGN file (key -> first full FEN).
 
@@ -100,7 +74,7 @@ def pgn_positions(path: str | os.PathLike) -> dict[str, str]:
     path = Path(path)
     positions: dict[str, str] = {}
     valid = 0
-    for game in _games(path):
+    for game in iter_games(path):
         if game.errors:
             continue
         board = game.board()

@@ -24,7 +24,7 @@ import numpy as np
 from twin import config
 from twin.datagen.errors import DatasetError
 from twin.datagen.manifest import Manifest, read_manifest
-from twin.datagen.sensor import decode_image
+from twin.datagen.codec import decode_image
 from twin.core.piece_classes import LABEL_SYMBOLS
 from twin.datagen.shards import ShardFile, shard_name
 from twin.perception import crops

@@ -23,8 +23,9 @@ from pathlib import Path
 from twin.datagen.errors import DatagenError, DatasetDirError, DiskFullError
 from twin.datagen.manifest import MANIFEST, Manifest, read_manifest
 from twin.datagen.settings import GenerationConfig
-from twin.datagen.shards import is_disk_full, is_temp, shard_name
+from twin.datagen.shards import is_temp, shard_name
 from twin.errors import TwinError
+from twin.files import is_disk_full
 
 
 @dataclass

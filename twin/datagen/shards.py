@@ -8,13 +8,12 @@ encoded images are variable-length ``uint8`` rows (JPEG / PNG bytes, as compact 
 See :data:`FIELDS` and ``docs/datagen.md``.
 
 A shard is written whole, to a hidden temporary name in the same folder, flushed and
-``fsync``-ed, then renamed to its final name (atomic on POSIX): a shard file that exists is
-complete.
+``fsync``-ed, then renamed to its final name (atomic on POSIX; :func:`twin.files.write_atomic`):
+a shard file that exists is complete.
 """
 
 from __future__ import annotations
 
-import errno
 import json
 import os
 from collections.abc import Sequence
@@ -26,6 +25,7 @@ import numpy as np
 
 from twin.datagen.errors import DatasetError, DiskFullError
 from twin.datagen.settings import FORMAT, FORMAT_VERSION
+from twin.files import is_disk_full, temp_path, write_atomic
 
 if TYPE_CHECKING:  # the sample maker needs MuJoCo; readers of shards do not
     from twin.datagen.sample import Sample
@@ -66,33 +66,14 @@ def shard_name(shard: int) -> str:
 
 
 def temp_name(shard: int) -> str:
-    """Return the hidden temporary name a shard is written under (unique per process)."""
-    return f".{shard_name(shard)}.tmp-{os.getpid()}"
+    """Return the hidden temporary name a shard is written under (unique per process):
+    :func:`twin.files.temp_path`'s name, ``.shard_NNNNN.h5.tmp-PID``."""
+    return temp_path(shard_name(shard)).name
 
 
 def is_temp(name: str) -> bool:
     """Whether a file name is a shard's temporary name."""
     return name.startswith(".shard_") and ".tmp-" in name
-
-
-def is_disk_full(exc: OSError) -> bool:
-    """Whether an error means the disk is full (HDF5's errors carry errno only in their text)."""
-    text = str(exc)
-    return (exc.errno == errno.ENOSPC or "No space left on device" in text
-            or f"errno = {errno.ENOSPC}," in text)
-
-
-def _fsync_dir(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fsync_file(path: Path) -> None:
-    with open(path, "rb+") as f:
-        os.fsync(f.fileno())
 
 
 def _write_h5(path: Path, samples: Sequence["Sample"], attrs: dict, image_format: str) -> None:
@@ -132,18 +113,14 @@ def write_shard(folder: Path, shard: int, start: int, stop: int, samples: Sequen
         OSError: For other write errors (the temporary file is removed).
     """
     folder = Path(folder)
-    tmp = folder / temp_name(shard)
     final = folder / shard_name(shard)
     attrs = {"format": FORMAT, "format_version": FORMAT_VERSION, "shard": shard,
              "start": start, "stop": stop, "config": config_json}
     try:
-        _write_h5(tmp, samples, attrs, image_format)
-        _fsync_file(tmp)
-        os.replace(tmp, final)
-        _fsync_dir(folder)
-    except BaseException as exc:
-        tmp.unlink(missing_ok=True)
-        if isinstance(exc, OSError) and is_disk_full(exc):
+        # write_atomic writes to temp_name(shard) in the folder (the name is_temp recognizes).
+        write_atomic(final, lambda tmp: _write_h5(tmp, samples, attrs, image_format))
+    except OSError as exc:
+        if is_disk_full(exc):
             raise DiskFullError(
                 f"the disk holding {folder} is full: shard {shard} was not written; the shards "
                 f"completed so far are kept; free some space and run again with --resume"

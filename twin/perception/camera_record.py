@@ -4,7 +4,7 @@ A record is the JSON object ``twin render --camera-out`` writes and a data set's
 holds per photo: ``K`` (3 x 3), ``T_world_cam`` (4 x 4, camera to world, OpenCV axes),
 optionally ``width`` and ``height`` (px) and ``board_pose`` (``{x, y, yaw, z}`` or
 ``[x, y, yaw(, z)]``, m and rad). ``twin recognize`` and the photo sets
-(:class:`twin.datagen.photo_set.PhotoSet`) read records with these functions, so a file that one
+(:class:`twin.perception.photo_set.PhotoSet`) read records with these functions, so a file that one
 reads the other reads too.
 """
 

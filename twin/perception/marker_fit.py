@@ -7,22 +7,36 @@ low recognition view its per-marker depths are centimetres off (board corners 6 
 the board plane to the corners of every marker found at once: by ``cv2.solvePnP`` through the
 camera intrinsics when they are known, else by a plane-to-image homography. ``twin recognize``
 uses it when its camera file has no board pose, and the photo sets
-(:class:`twin.datagen.photo_set.PhotoSet`) for photos without a recorded camera.
+(:class:`twin.perception.photo_set.PhotoSet`) for photos without a recorded camera.
+
+A set of photos taken from one pose of one board that does not move (as the robot takes them)
+is fitted once: :func:`collect_set_detections` gathers the markers of up to
+:data:`MARKER_CAPTURES` photos per marker, :func:`fit_set` fits the board to each marker's median
+corners and refits without the photos that disagree. :func:`detect_photo_markers` and
+:func:`fit_photo` are the detection and the fit of one photo, their errors naming it.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from twin import config
 from twin.perception.projection import BoardImageGeometry, geometry_from_homography, project_board
 
-__all__ = ["MIN_MARKERS", "FIT_TOLERANCE_PX", "geometry_from_markers", "marker_deviation"]
+__all__ = ["MIN_MARKERS", "FIT_TOLERANCE_PX", "MARKER_CAPTURES", "SET_TOLERANCE_PX",
+           "geometry_from_markers", "marker_deviation", "detect_photo_markers", "fit_photo",
+           "collect_set_detections", "set_tolerance", "fit_set"]
 
 #: Fewest markers a board fit uses.
 MIN_MARKERS = 3
 #: Largest rms reprojection error (px at 1920 px width) of a marker fit.
 FIT_TOLERANCE_PX = 3.0
+#: Photos each marker is taken from when one pose serves all photos (the robot averages 5).
+MARKER_CAPTURES = 5
+#: Largest mean distance (px at 1920 px width) of a photo's markers from the set's fitted board.
+SET_TOLERANCE_PX = 3.0
 
 
 def geometry_from_markers(detections: dict[int, np.ndarray], K: np.ndarray | None = None,
@@ -44,9 +58,9 @@ def geometry_from_markers(detections: dict[int, np.ndarray], K: np.ndarray | Non
     import cv2
 
     from twin import board_geometry
+    from twin.core.transforms import invert_transform, make_transform
     from twin.errors import InconsistentMarkersError, MarkersNotFoundError
     from twin.perception import markers
-    from twin.perception.projection import invert_transform, make_transform
 
     ids = [mid for mid in markers.BOARD_MARKER_IDS if mid in detections]
     if len(ids) < MIN_MARKERS:
@@ -85,3 +99,89 @@ def marker_deviation(detections: dict[int, np.ndarray], geometry: BoardImageGeom
     """Mean distance (px) of detected marker corners from a geometry's markers."""
     return float(np.mean([np.linalg.norm(c - geometry.markers_px[mid], axis=1)
                           for mid, c in detections.items()]))
+
+
+def detect_photo_markers(image: np.ndarray, where: str) -> dict[int, np.ndarray]:
+    """Detect the board's markers in a photo (:func:`twin.perception.markers.detect_markers`).
+
+    Raises:
+        twin.errors.TwinError: The detector's errors, their message prefixed with ``where``.
+    """
+    from twin.errors import TwinError
+    from twin.perception import markers
+
+    try:
+        return markers.detect_markers(image)
+    except TwinError as exc:
+        raise type(exc)(f"{where}: {exc}") from None
+
+
+def fit_photo(detections: dict[int, np.ndarray], K: np.ndarray | None, width: int,
+              where: str) -> BoardImageGeometry:
+    """:func:`geometry_from_markers` of one photo, its errors prefixed with ``where``."""
+    from twin.errors import TwinError
+
+    try:
+        return geometry_from_markers(detections, K, width)
+    except TwinError as exc:
+        raise type(exc)(f"{where}: {exc}") from None
+
+
+def collect_set_detections(names: Sequence[str], detect: Callable[[str], dict[int, np.ndarray]],
+                           captures: int = MARKER_CAPTURES) -> dict[str, dict[int, np.ndarray]]:
+    """Detect the markers of photos in order until every board marker was seen ``captures``
+    times (or the photos run out); return photo name -> its detections."""
+    from twin.perception import markers
+
+    seen: dict[int, int] = dict.fromkeys(markers.BOARD_MARKER_IDS, 0)
+    found: dict[str, dict[int, np.ndarray]] = {}
+    for name in names:
+        found[name] = detect(name)
+        for mid in found[name]:
+            seen[mid] += 1
+        if min(seen.values()) >= captures:
+            break
+    return found
+
+
+def set_tolerance(width: int) -> float:
+    """Return :data:`SET_TOLERANCE_PX` scaled to an image width (px)."""
+    return SET_TOLERANCE_PX * width / 1920
+
+
+def fit_set(found: dict[str, dict[int, np.ndarray]], K: np.ndarray | None, width: int,
+            where: str) -> BoardImageGeometry:
+    """Fit one board to the markers of several photos of one pose (:func:`collect_set_detections`).
+
+    Each marker's corners are the median over the photos that show it; the photos whose markers
+    lie more than :func:`set_tolerance` from the fitted board (a moved camera or board among
+    them) are left out and the board fitted again.
+
+    Raises:
+        twin.errors.MarkersNotFoundError, twin.errors.InconsistentMarkersError: The fit's
+            errors, the message prefixed with ``where`` and the number of photos.
+    """
+    from twin.errors import TwinError
+
+    tolerance = set_tolerance(width)
+
+    def fit(photos: list[str]) -> BoardImageGeometry:
+        stacks: dict[int, list[np.ndarray]] = {}
+        for photo in photos:
+            for mid, corners in found[photo].items():
+                stacks.setdefault(mid, []).append(corners)
+        median = {mid: np.median(np.stack(v), axis=0) for mid, v in stacks.items()}
+        try:
+            return geometry_from_markers(median, K, width)
+        except TwinError as exc:
+            raise type(exc)(f"{where}: fitting the board to the markers of "
+                            f"{len(found)} photos ({len(photos)} show any): {exc}"
+                            ) from None
+
+    photos = [n for n, d in found.items() if d]
+    geometry = fit(photos)
+    # Refit without the photos that disagree (a moved camera or board among them).
+    agree = [n for n in photos if marker_deviation(found[n], geometry) <= tolerance]
+    if agree and len(agree) < len(photos):
+        geometry = fit(agree)
+    return geometry

@@ -5,7 +5,7 @@ photos of the real board in the same layout, and cuts the classifiers' crops wit
 :mod:`twin.perception.crops` (the functions the synthetic training data and recognition use):
 
 * **kind** ``"piece-square"``: photos named ``img_C{c}_R{r}_r{k}.png``; every label comes from
-  the name (:func:`twin.datagen.piece_square_protocol.label_for_image`);
+  the name (:func:`twin.core.piece_square_protocol.label_for_image`);
 * **kind** ``"game"``: ``positions.json`` maps each photo name to its FEN.
 
 The kind is the manifest's (``manifest.json`` of a rendered folder); otherwise ``"game"`` if the
@@ -23,14 +23,16 @@ folder has ``positions.json``, else ``"piece-square"`` if it has photos named by
    grid is projected with :func:`~twin.perception.projection.project_board`'s geometry. By
    default (``markers="set"``) the photos are taken as the robot takes them, from one pose of
    one board that does not move: each marker's corners are the median over up to
-   :data:`MARKER_CAPTURES` photos that show it (pieces hide far markers in some photos), the
-   board is fitted once, and each photo's own markers must agree with it; ``markers="image"``
-   fits every photo on its own;
+   :data:`~twin.perception.marker_fit.MARKER_CAPTURES` photos that show it (pieces hide far
+   markers in some photos), the board is fitted once (:func:`twin.perception.marker_fit.fit_set`),
+   and each photo's own markers must agree with it; ``markers="image"`` fits every photo on its
+   own;
 3. otherwise a clear error naming the photo: :class:`twin.errors.MarkersNotFoundError`
    (too few markers), :class:`PhotoSetError` (a photo that disagrees with the set's board).
 
 Why a joint fit of all corners and not the robot's own localization: see
 :mod:`twin.perception.marker_fit`. Camera records are read by :mod:`twin.perception.camera_record`.
+This module only orchestrates: names and labels, the order of the geometry sources, the crops.
 """
 
 from __future__ import annotations
@@ -44,25 +46,21 @@ import chess
 import numpy as np
 
 from twin import config
-from twin.datagen import piece_square_protocol as protocol
-from twin.datagen.errors import DatagenError
-from twin.datagen.piece_square_protocol import SubImage
-from twin.errors import CameraRecordError, TwinError
+from twin.core import piece_square_protocol as protocol
+from twin.core.piece_square_protocol import SubImage
+from twin.errors import CameraRecordError
 from twin.perception import camera_record
 from twin.perception import crops as _crops
-from twin.perception.marker_fit import geometry_from_markers, marker_deviation
+from twin.perception import marker_fit
+from twin.perception.errors import PhotoSetError
+from twin.perception.marker_fit import marker_deviation
 from twin.perception.projection import BoardImageGeometry, project_board
 
-__all__ = ["PhotoSet", "PhotoSetError", "TASKS", "MARKER_CAPTURES", "SET_TOLERANCE_PX",
-           "CAMERA_FILE"]
+__all__ = ["PhotoSet", "PhotoSetError", "TASKS", "CAMERA_FILE"]
 
 #: The two classifier tasks and their crop shapes (H, W, 3).
 TASKS = {"occupancy": (_crops.OCCUPANCY_CROP_PX, _crops.OCCUPANCY_CROP_PX, 3),
          "piece": (_crops.PIECE_CROP_SIZE[1], _crops.PIECE_CROP_SIZE[0], 3)}
-#: Photos each marker is taken from when one pose serves all photos (the robot averages 5).
-MARKER_CAPTURES = 5
-#: Largest mean distance (px at 1920 px width) of a photo's markers from the set's fitted board.
-SET_TOLERANCE_PX = 3.0
 #: A folder's camera shared by all photos (``K`` and ``T_world_cam``).
 CAMERA_FILE = "camera.json"
 _CAMERAS = "cameras.json"
@@ -71,12 +69,7 @@ _MANIFEST = "manifest.json"
 _KINDS = ("piece-square", "game")
 
 
-class PhotoSetError(DatagenError, ValueError):
-    """A photo folder that cannot be read: no photos, bad labels or cameras, a missing photo, no
-    way to find the board in a photo."""
-
-
-def camera_matrices(values, where: str, need_T: bool = True):
+def _camera_matrices(values, where: str, need_T: bool = True):
     """:func:`twin.perception.camera_record.camera_matrices`, its errors as :class:`PhotoSetError`."""
     try:
         return camera_record.camera_matrices(values, where, need_T)
@@ -84,7 +77,7 @@ def camera_matrices(values, where: str, need_T: bool = True):
         raise PhotoSetError(str(exc)) from None
 
 
-def board_pose(values, where: str) -> config.BoardPose:
+def _board_pose(values, where: str) -> config.BoardPose:
     """:func:`twin.perception.camera_record.board_pose`, its errors as :class:`PhotoSetError`."""
     try:
         return camera_record.board_pose(values, where)
@@ -203,11 +196,11 @@ class PhotoSet:
             path = self.folder / CAMERA_FILE
             if not path.is_file():
                 return None
-            return camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
+            return _camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
         if isinstance(camera, dict):
-            return camera_matrices(camera, "camera argument", need_T=False)
+            return _camera_matrices(camera, "camera argument", need_T=False)
         path = Path(camera)
-        return camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
+        return _camera_matrices(_read_json(path, "camera"), str(path), need_T=False)
 
     def image_names(self) -> list[str]:
         """Return the names of the labelled photos present in the folder, sorted."""
@@ -334,11 +327,11 @@ class PhotoSet:
         record = self._cameras.get(name)
         if record is not None:
             where = f"{self.folder / _CAMERAS} [{name}]"
-            K, T, size = camera_matrices(record, where)
+            K, T, size = _camera_matrices(record, where)
             if "board_pose" not in record:
                 raise PhotoSetError(f"{where}: the record has no board_pose")
             self._check_size(name, size, image)
-            geometry = project_board(board_pose(record["board_pose"], where), K, T)
+            geometry = project_board(_board_pose(record["board_pose"], where), K, T)
         else:
             K, size = (None, None) if self._camera is None else (self._camera[0], self._camera[2])
             image = self._check_size(name, size, image, load=True)
@@ -365,59 +358,27 @@ class PhotoSet:
         return image
 
     def _detect(self, name: str, image: np.ndarray | None = None) -> dict[int, np.ndarray]:
-        from twin.perception import markers
-
+        """The photo's markers (cached; :func:`twin.perception.marker_fit.detect_photo_markers`)."""
         if name not in self._detections:
             image = self.image(name) if image is None else image
-            try:
-                self._detections[name] = markers.detect_markers(image)
-            except TwinError as exc:
-                raise type(exc)(f"{self.folder / name}: {exc}") from None
+            self._detections[name] = marker_fit.detect_photo_markers(image,
+                                                                     str(self.folder / name))
         return self._detections[name]
 
     def _fit_image(self, name: str, K, image: np.ndarray) -> BoardImageGeometry:
-        try:
-            return geometry_from_markers(self._detect(name, image), K, image.shape[1])
-        except TwinError as exc:
-            raise type(exc)(f"{self.folder / name}: {exc}") from None
+        return marker_fit.fit_photo(self._detect(name, image), K, image.shape[1],
+                                    str(self.folder / name))
 
     def _fit_set(self, name: str, K, image: np.ndarray) -> BoardImageGeometry:
-        """The set's board, fitted once from the markers of several photos; checked against the
-        photo's own markers."""
-        from twin.perception import markers
-
+        """The set's board, fitted once from the markers of several photos
+        (:func:`twin.perception.marker_fit.fit_set`); checked against the photo's own markers."""
         width = image.shape[1]
-        tolerance = SET_TOLERANCE_PX * width / 1920
+        tolerance = marker_fit.set_tolerance(width)
         if self._set_geometry is None:
-            seen: dict[int, int] = dict.fromkeys(markers.BOARD_MARKER_IDS, 0)
-            found: dict[str, dict[int, np.ndarray]] = {}
-            for other in [name] + [n for n in self.image_names() if n != name]:
-                found[other] = self._detect(other, image if other == name else None)
-                for mid in found[other]:
-                    seen[mid] += 1
-                if min(seen.values()) >= MARKER_CAPTURES:
-                    break
-
-            def fit(photos: list[str]) -> BoardImageGeometry:
-                stacks: dict[int, list[np.ndarray]] = {}
-                for photo in photos:
-                    for mid, corners in found[photo].items():
-                        stacks.setdefault(mid, []).append(corners)
-                median = {mid: np.median(np.stack(v), axis=0) for mid, v in stacks.items()}
-                try:
-                    return geometry_from_markers(median, K, width)
-                except TwinError as exc:
-                    raise type(exc)(f"{self.folder}: fitting the board to the markers of "
-                                    f"{len(found)} photos ({len(photos)} show any): {exc}"
-                                    ) from None
-
-            photos = [n for n, d in found.items() if d]
-            geometry = fit(photos)
-            # Refit without the photos that disagree (a moved camera or board among them).
-            agree = [n for n in photos if marker_deviation(found[n], geometry) <= tolerance]
-            if agree and len(agree) < len(photos):
-                geometry = fit(agree)
-            self._set_geometry = geometry
+            order = [name] + [n for n in self.image_names() if n != name]
+            found = marker_fit.collect_set_detections(
+                order, lambda other: self._detect(other, image if other == name else None))
+            self._set_geometry = marker_fit.fit_set(found, K, width, str(self.folder))
         own = self._detect(name, image)
         if own:
             error = marker_deviation(own, self._set_geometry)

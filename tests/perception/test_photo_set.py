@@ -16,11 +16,11 @@ import cv2
 import numpy as np
 import pytest
 
-from twin.datagen import piece_square_protocol as protocol
-from twin.datagen.photo_set import PhotoSet, PhotoSetError
-from twin.perception.marker_fit import geometry_from_markers
-from twin.datagen.piece_square_protocol import SubImage
+from twin.core import piece_square_protocol as protocol
+from twin.core.piece_square_protocol import SubImage
 from twin.datagen.real_set import render_game_set, render_piece_square
+from twin.perception.marker_fit import geometry_from_markers
+from twin.perception.photo_set import PhotoSet, PhotoSetError
 from twin.errors import MarkersNotFoundError, TwinError
 from twin.perception import crops
 from twin.perception.markers import detect_markers
@@ -126,12 +126,12 @@ def test_windows_leaving_the_top_view_are_black_there():
 
 def test_crops_of_an_image_take_one_shift_per_square():
     image = np.random.default_rng(1).integers(0, 256, (540, 960, 3), dtype=np.uint8)
-    from twin.perception.projection import look_at
+    from twin.core.transforms import look_at_opencv
     from twin import config
 
     K = config.CameraIntrinsics(960, 540).matrix()
-    geometry = project_board(config.BoardPose(), K, look_at(config.READY_CAMERA_POSITION,
-                                                             config.READY_CAMERA_TARGET))
+    geometry = project_board(config.BoardPose(), K, look_at_opencv(config.READY_CAMERA_POSITION,
+                                                                    config.READY_CAMERA_TARGET))
     squares = [chess.A1, chess.E4]
     plain = crops.occupancy_crops(image, geometry, squares)
     assert np.array_equal(plain, crops.occupancy_crops(image, geometry, squares, [(0, 0)] * 2))
