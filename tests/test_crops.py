@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from twin import config
+from twin.core.transforms import look_at_opencv
 from twin.perception import crops
-from twin.perception.projection import look_at, project_board
+from twin.perception.projection import project_board
 
 INTRINSICS = config.CameraIntrinsics(width=1280, height=720)
 K = INTRINSICS.matrix()
@@ -19,7 +20,7 @@ POSE = config.BoardPose(x=0.01, y=0.40, yaw=math.radians(2.0))
 
 
 def _ready_geometry():
-    T = look_at(config.READY_CAMERA_POSITION, config.READY_CAMERA_TARGET)
+    T = look_at_opencv(config.READY_CAMERA_POSITION, config.READY_CAMERA_TARGET)
     return project_board(POSE, K, T)
 
 
@@ -86,7 +87,7 @@ def test_crops_follow_the_geometry_not_the_image_layout():
         board_img[200 + 50 * r:250 + 50 * r, 200 + 50 * c:250 + 50 * c] = colour
     views = []
     for eye in ([0.0, 0.12, 0.50], [0.10, 0.15, 0.55]):
-        geometry = project_board(POSE, K, look_at(eye, [POSE.x, POSE.y, POSE.z]))
+        geometry = project_board(POSE, K, look_at_opencv(eye, [POSE.x, POSE.y, POSE.z]))
         H = geometry.homography_to_top_view(crops.BOARD_PX, crops.PIECE_MARGIN_PX)
         image = cv2.warpPerspective(board_img, np.linalg.inv(H), (INTRINSICS.width, INTRINSICS.height))
         views.append(crops.occupancy_crops(image, geometry, [chess.C3, chess.F6]))

@@ -10,11 +10,12 @@ from pathlib import Path
 import pytest
 
 from twin.cli import main
-from twin.datagen import piece_square_protocol as protocol
-from twin.datagen.photo_set import PhotoSet
+from twin.core import piece_square_protocol as protocol
 from twin.datagen.real_set import render_game_set, render_piece_square
+from twin.perception.photo_set import PhotoSet
+from twin.perception.classifier import read_meta
 from twin.train import models
-from twin.train.checkpoint import read_meta, save_checkpoint
+from twin.train.checkpoint import save_checkpoint
 from twin.train.finetune import finetune, for_task
 
 pytestmark = pytest.mark.slow

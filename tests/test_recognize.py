@@ -14,9 +14,10 @@ import pytest
 
 from twin import config
 from twin.cli import main
+from twin.core.transforms import look_at_opencv
 from twin.perception import legality
 from twin.core.piece_classes import PIECE_CLASSES
-from twin.perception.projection import geometry_from_corners, look_at, project_board
+from twin.perception.projection import geometry_from_corners, project_board
 from twin.perception.recognize import Recognizer, find_checkpoint
 
 
@@ -143,7 +144,7 @@ def test_promotion_and_en_passant_are_explained(monkeypatch):
 
 def test_geometry_from_corners_matches_the_projection():
     K = np.array([[900.0, 0, 640], [0, 900, 360], [0, 0, 1]])
-    T = look_at(np.array([0.05, 0.1, 0.6]), np.array([0.0, 0.4, 0.0]))
+    T = look_at_opencv(np.array([0.05, 0.1, 0.6]), np.array([0.0, 0.4, 0.0]))
     pose = config.BoardPose(x=0.0, y=0.4, yaw=0.1)
     truth = project_board(pose, K, T)
     mine = geometry_from_corners(truth.corners_px)
@@ -154,7 +155,7 @@ def test_geometry_from_corners_matches_the_projection():
 
 
 def test_missing_models_are_named(tmp_path):
-    from twin.train.errors import CheckpointError
+    from twin.perception.errors import CheckpointError
 
     with pytest.raises(CheckpointError, match="occupancy"):
         find_checkpoint(tmp_path, "occupancy")
@@ -169,8 +170,8 @@ def test_recognize_command_reads_the_image_its_models_were_fitted_to(tmp_path, c
     from twin.datagen.reader import SyntheticDataset
     from twin.datagen.run import generate
     from twin.datagen.settings import GenerationConfig
+    from twin.perception.tasks import get_task
     from twin.train.data import ArrayChunks, sample_crops
-    from twin.train.tasks import get_task
     from twin.train.trainer import TrainConfig, Trainer
 
     folder = tmp_path / "ds"

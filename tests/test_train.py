@@ -1,5 +1,6 @@
 """Training: models, augmentation, the loop (loss falls, a tiny set is fitted), checkpoints
-(reload, corruption), resume after a kill, and the command line.
+(reload; their corruption is tests/perception/test_classifier.py), resume after a kill, and the
+command line.
 
 Small inputs and a ten-image data set at 480 x 270 made once per module.
 """
@@ -17,15 +18,17 @@ import torch
 from twin.cli import main
 from twin.datagen.run import generate
 from twin.datagen.settings import GenerationConfig
+from twin.perception import networks
+from twin.perception.classifier import Classifier, read_meta
+from twin.perception.errors import CheckpointError, TrainingDataError, UnknownArchitectureError
+from twin.perception.network_input import prepare_crops
+from twin.perception.tasks import OCCUPANCY, PIECE, get_task
 from twin.train import models
-from twin.train.checkpoint import Classifier, load_checkpoint, read_meta, save_checkpoint
 from twin.train.data import ArrayChunks, CropArrays, SyntheticChunks, load_split
-from twin.train.errors import (CheckpointError, PretrainedWeightsError, TrainingDataError,
-                               TrainingDivergedError, UnknownArchitectureError)
+from twin.train.errors import PretrainedWeightsError, TrainingDivergedError
 from twin.train.evaluate import predict_logits
-from twin.train.tasks import OCCUPANCY, PIECE, get_task
 from twin.train.trainer import STATE_FILE, TrainConfig, Trainer, parse_epochs
-from twin.train.transforms import Augmentation, augment, input_size, prepare_crops
+from twin.train.transforms import Augmentation, augment, input_size
 
 TINY = GenerationConfig(positions=10, seed=3, width=480, height=270, shard_size=5)
 
@@ -69,9 +72,9 @@ def test_tasks_and_sizes():
         get_task("bishops")
 
 
-@pytest.mark.parametrize("arch", models.ARCHITECTURES)
+@pytest.mark.parametrize("arch", networks.ARCHITECTURES)
 def test_every_architecture_classifies_its_smallest_input(arch):
-    a = models.get_architecture(arch)
+    a = networks.get_architecture(arch)
     model = models.build_model(arch, 12).eval()
     side = max(a.min_side, 64)
     with torch.inference_mode():
@@ -83,7 +86,7 @@ def test_every_architecture_classifies_its_smallest_input(arch):
 
 def test_unknown_architecture():
     with pytest.raises(UnknownArchitectureError, match="resnet34"):
-        models.get_architecture("vgg11")
+        networks.get_architecture("vgg11")
 
 
 def test_local_pretrained_weights_load_all_but_the_head(tmp_path):
@@ -182,22 +185,6 @@ def test_checkpoint_reloads_and_predicts_the_same(tmp_path):
     meta = read_meta(tmp_path / "run" / "last")
     assert meta["arch"] == "mobilenet_v3_small" and meta["crop_geometry"]["square_px"] == 50
     assert meta["normalization"]["mean"][0] == pytest.approx(0.485)
-
-
-def test_corrupt_or_missing_checkpoints_are_named(tmp_path):
-    model = models.build_model("resnet18", 2)
-    folder = save_checkpoint(tmp_path / "ck", model, {"task": "occupancy", "arch": "resnet18",
-                                                       "input_hw": [32, 32]})
-    load_checkpoint(folder)
-    with pytest.raises(CheckpointError, match="is not a checkpoint"):
-        load_checkpoint(tmp_path / "nowhere")
-    weights = folder / "model.pt"
-    weights.write_bytes(weights.read_bytes()[:1000])
-    with pytest.raises(CheckpointError, match="corrupt"):
-        load_checkpoint(folder)
-    (folder / "model.json").write_text("{broken")
-    with pytest.raises(CheckpointError, match="JSON"):
-        load_checkpoint(folder)
 
 
 def test_resume_after_a_kill_ends_where_an_uninterrupted_run_ends(tiny, tmp_path):
@@ -316,9 +303,12 @@ def test_cached_chunks_cut_each_image_once(tiny, monkeypatch):
     chunks.close()
 
 
-@pytest.mark.parametrize("first", ["", "import twin.train.tasks\n"],
-                         ids=["render-first", "twin.train-imported-before-the-render"])
-def test_training_imports_after_software_rendering(first):
+@pytest.mark.parametrize("first, build", [
+    ("", "from twin.train.models import build_model"),
+    ("import twin.train\n", "from twin.train.models import build_model"),
+    ("", "from twin.perception.networks import build_network as build_model"),
+], ids=["render-first", "twin.train-imported-before-the-render", "perception-networks"])
+def test_training_imports_after_software_rendering(first, build):
     # Mesa's llvmpipe (MUJOCO_GL=egl on a CPU) and triton each carry an LLVM; importing torchvision
     # after a render used to crash the process. A fresh process renders, then trains a step.
     import os
@@ -330,7 +320,7 @@ def test_training_imports_after_software_rendering(first):
         "m = mujoco.MjModel.from_xml_string(\"<mujoco><worldbody><geom size='1'/></worldbody></mujoco>\")\n"
         "r = mujoco.Renderer(m, 32, 32); d = mujoco.MjData(m); r.update_scene(d); r.render()\n"
         "import torch\n"
-        "from twin.train.models import build_model\n"
+        f"{build}\n"
         "model = build_model('small_cnn', 2)\n"
         "model(torch.randn(2, 3, 48, 48)).sum().backward()\n"
         "print('trained after rendering')\n")

@@ -72,33 +72,36 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _cmd_localize(args: argparse.Namespace) -> int:
     import time
 
-    from twin.perception import pipeline
+    from twin.perception.hand_eye import HandEyeError
+    from twin.perception.localization_scene import (CameraSettings, build_localization_scene,
+                                                    randomized_board_pose, seed_streams)
+    from twin.perception.pipeline import localize_in_scene
     from twin.scenes.placement import parse_fen
 
     parse_fen(args.fen)  # fail on a bad FEN before the expensive work
     if (args.width is None) != (args.height is None):
         raise TwinError("give both --width and --height, or neither")
-    defaults = pipeline.CameraSettings()
+    defaults = CameraSettings()
     width = args.width if args.width is not None else defaults.width
     height = args.height if args.height is not None else defaults.height
     if width < 64 or height < 64:
         raise TwinError(f"capture size {width}x{height} is too small (at least 64x64)")
-    camera = pipeline.CameraSettings(
+    camera = CameraSettings(
         width=width,
         height=height,
         sensor_noise=defaults.sensor_noise if args.sensor_noise is None else args.sensor_noise,
     )
-    place_rng, noise_rng, hand_eye_rng = pipeline.seed_streams(args.seed)
-    board_pose = pipeline.randomized_board_pose(place_rng)
+    place_rng, noise_rng, hand_eye_rng = seed_streams(args.seed)
+    board_pose = randomized_board_pose(place_rng)
     mm, deg = args.hand_eye_error
-    hand_eye = pipeline.HandEyeError.random(mm, deg, hand_eye_rng)
+    hand_eye = HandEyeError.random(mm, deg, hand_eye_rng)
 
     t0 = time.perf_counter()
-    scene = pipeline.build_localization_scene(
+    scene = build_localization_scene(
         args.fen, board_pose=board_pose, seed=args.seed, camera=camera, panda_path=args.panda
     )
     t1 = time.perf_counter()
-    result = pipeline.localize_in_scene(
+    result = localize_in_scene(
         scene,
         captures=args.captures,
         camera=camera,

@@ -12,7 +12,7 @@ valid position, else :class:`~twin.perception.legality.Retry`; step 2, given the
 position: the legal move that explains the change, else :class:`~twin.perception.legality.Halt`).
 
 A models folder holds one checkpoint per task, ``DIR/occupancy`` and ``DIR/piece`` (each a
-:mod:`twin.train.checkpoint` folder, or a training run's output whose ``best`` is used).
+:mod:`twin.perception.classifier` folder, or a training run's output whose ``best`` is used).
 """
 
 from __future__ import annotations
@@ -40,9 +40,9 @@ def find_checkpoint(models_dir: str | os.PathLike, task: str) -> Path:
     Looks for ``DIR/TASK/model.json``, then ``DIR/TASK/best/model.json``.
 
     Raises:
-        twin.train.errors.CheckpointError: Neither exists.
+        twin.perception.errors.CheckpointError: Neither exists.
     """
-    from twin.train.errors import CheckpointError
+    from twin.perception.errors import CheckpointError
 
     base = Path(models_dir) / task
     for folder in (base, base / "best"):
@@ -125,7 +125,7 @@ class Recognizer:
             probable placement a game can reach (:mod:`twin.perception.decode`).
 
     Raises:
-        twin.train.errors.CheckpointError: A checkpoint is missing or corrupt, or of the wrong task.
+        twin.perception.errors.CheckpointError: A checkpoint is missing or corrupt, or of the wrong task.
         RecognitionInputError: An unknown decoder.
     """
 
@@ -134,8 +134,8 @@ class Recognizer:
                  piece: str | os.PathLike | None = None,
                  device: str = "auto", threshold: float = DEFAULT_THRESHOLD,
                  decode: str = "argmax"):
-        from twin.train.checkpoint import Classifier
-        from twin.train.errors import CheckpointError
+        from twin.perception.classifier import Classifier
+        from twin.perception.errors import CheckpointError
 
         if decode not in DECODERS:
             raise RecognitionInputError(f"unknown decoder {decode!r}: use one of {DECODERS}")

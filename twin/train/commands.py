@@ -40,7 +40,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 
 def register(subparsers) -> None:
     """Add the ``train`` and ``finetune`` subcommands."""
-    from twin.train.tasks import ARCHITECTURE_NAMES
+    from twin.perception.tasks import ARCHITECTURE_NAMES
 
     p = subparsers.add_parser(
         "train", help="train an occupancy or piece classifier on a synthetic data set",

@@ -23,9 +23,9 @@ import numpy as np
 
 from twin.datagen.reader import StoredSample, SyntheticDataset
 from twin.core.piece_classes import LABEL_SYMBOLS as STORED_CLASSES
-from twin.train.errors import TrainingDataError
-from twin.train.tasks import Task
-from twin.train.transforms import prepare_crops
+from twin.perception.errors import TrainingDataError
+from twin.perception.network_input import prepare_crops
+from twin.perception.tasks import Task
 
 __all__ = ["CropArrays", "sample_crops", "load_split", "SyntheticChunks", "ArrayChunks",
            "Prefetcher"]

@@ -1,18 +1,7 @@
-"""Typed exceptions of training, fine-tuning and checkpoints."""
+"""Typed exceptions of training and fine-tuning (those of checkpoints, tasks and architectures,
+which loading raises too, are in :mod:`twin.perception.errors`)."""
 
 from twin.errors import TwinError
-
-
-class UnknownArchitectureError(TwinError, ValueError):
-    """An architecture name that :mod:`twin.train.models` does not know."""
-
-
-class CheckpointError(TwinError, OSError):
-    """A checkpoint folder that is missing, incomplete, corrupt or of another format."""
-
-
-class TrainingDataError(TwinError, ValueError):
-    """Training or evaluation data that cannot be used (empty split, unknown task, no crops)."""
 
 
 class PretrainedWeightsError(TwinError, OSError):

@@ -12,7 +12,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from twin.train.data import CropArrays
-from twin.train.transforms import to_input
+from twin.perception.network_input import to_input
 
 __all__ = ["predict_logits", "evaluate", "confusion_matrix", "draw_confusion"]
 

@@ -2,13 +2,13 @@
 
 The sub-images of the chosen training set (``d``, ``d+r`` or ``d+rr``) on the key squares
 (``3x3`` or ``4x4``) train; the other squares' sub-images are cut 20:80 into validation and test
-(:func:`twin.datagen.piece_square_protocol.finetune_split`). The base checkpoint's head trains
+(:func:`twin.core.piece_square_protocol.finetune_split`). The base checkpoint's head trains
 first (lr 1e-3), then all of it (lr 1e-4), with Adam, through :class:`twin.train.trainer.Trainer`.
 The best checkpoint (on validation) is then evaluated on the split's test set, on subset S
 (every D sub-image with its crop window shifted a quarter square) and, when a game set G is
 given, on G's unique piece-square pairs.
 
-The folder of photos is read by :class:`twin.datagen.photo_set.PhotoSet`: the twin's simulated
+The folder of photos is read by :class:`twin.perception.photo_set.PhotoSet`: the twin's simulated
 set (``twin datagen piece-square``) or a user's own photos in the same layout.
 """
 
@@ -20,14 +20,15 @@ from pathlib import Path
 
 import numpy as np
 
-from twin.datagen import piece_square_protocol as protocol
-from twin.train.checkpoint import load_checkpoint
+from twin.core import piece_square_protocol as protocol
+from twin.files import write_json_atomic
+from twin.perception.classifier import load_checkpoint
+from twin.perception.errors import TrainingDataError
+from twin.perception.network_input import prepare_crops
+from twin.perception.tasks import get_task
 from twin.train.data import ArrayChunks, CropArrays
-from twin.train.errors import TrainingDataError
 from twin.train.evaluate import draw_confusion, evaluate
-from twin.train.tasks import get_task
-from twin.train.trainer import TrainConfig, Trainer, _atomic_json
-from twin.train.transforms import prepare_crops
+from twin.train.trainer import TrainConfig, Trainer
 
 __all__ = ["for_task", "photo_arrays", "finetune"]
 
@@ -42,7 +43,7 @@ def photo_arrays(photos, subimages: Sequence[protocol.SubImage], task: str,
     """Crops and labels of sub-images from a photo set, prepared at the input size.
 
     Args:
-        photos: A :class:`twin.datagen.photo_set.PhotoSet`.
+        photos: A :class:`twin.perception.photo_set.PhotoSet`.
         subimages: The sub-images (those whose photo is missing are left out).
         task: ``"occupancy"`` or ``"piece"``.
         input_hw: Network input size.
@@ -91,9 +92,9 @@ def finetune(data: str | os.PathLike, base: str | os.PathLike, out: str | os.Pat
 
     Raises:
         TrainingDataError: No training sub-image found in the folder.
-        twin.train.errors.CheckpointError: An unusable base checkpoint.
+        twin.perception.errors.CheckpointError: An unusable base checkpoint.
     """
-    from twin.datagen.photo_set import PhotoSet
+    from twin.perception.photo_set import PhotoSet
 
     model, meta = load_checkpoint(base)
     task = meta["task"]
@@ -138,5 +139,5 @@ def finetune(data: str | os.PathLike, base: str | os.PathLike, out: str | os.Pat
         results["sizes"]["G"] = len(g_arrays)
         results["G"] = _score(best, g_arrays, classes, summary["device"], "G", out)
     results["history"] = summary["history"]
-    _atomic_json(results, out / "results.json")
+    write_json_atomic(out / "results.json", results, sort_keys=True)
     return results

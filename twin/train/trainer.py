@@ -12,7 +12,7 @@ so a run killed and resumed with ``resume=True`` repeats only the interrupted ch
 where an uninterrupted run would.
 
 Output folder: ``config.json``, ``state.pt``, ``last/`` and ``best/`` (checkpoints, see
-:mod:`twin.train.checkpoint`), ``metrics.json`` (per epoch), ``confusion_val.png``.
+:mod:`twin.perception.classifier`), ``metrics.json`` (per epoch), ``confusion_val.png``.
 """
 
 from __future__ import annotations
@@ -31,14 +31,19 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from twin.files import write_atomic, write_json_atomic
+from twin.perception.classifier import load_checkpoint
+from twin.perception.errors import CheckpointError, TrainingDataError
+from twin.perception.network_input import to_input
+from twin.perception.networks import get_architecture
+from twin.perception.tasks import get_task
 from twin.train import models
-from twin.train.checkpoint import load_checkpoint, save_checkpoint
+from twin.train.checkpoint import save_checkpoint
 from twin.train.cpu import amp_advice
 from twin.train.data import CropArrays, Prefetcher, SyntheticChunks, load_split
-from twin.train.errors import CheckpointError, TrainingDataError, TrainingDivergedError
+from twin.train.errors import TrainingDivergedError
 from twin.train.evaluate import draw_confusion, evaluate
-from twin.train.tasks import get_task
-from twin.train.transforms import TABLE_B1, augment, input_size, to_input
+from twin.train.transforms import TABLE_B1, augment, input_size
 
 __all__ = ["TrainConfig", "parse_epochs", "Trainer", "train", "train_on_dataset", "STATE_FILE"]
 
@@ -72,7 +77,7 @@ class TrainConfig:
 
     Attributes:
         task: ``"occupancy"`` or ``"piece"``.
-        arch: Architecture name (:data:`twin.train.models.ARCHITECTURES`).
+        arch: Architecture name (:data:`twin.perception.networks.ARCHITECTURES`).
         epochs_head: Epochs of phase 1 (head only).
         epochs_all: Epochs of phase 2 (all weights).
         lr_head: Learning rate of phase 1 (paper: 1e-3).
@@ -118,7 +123,7 @@ class TrainConfig:
 
     def __post_init__(self):
         get_task(self.task)
-        models.get_architecture(self.arch)
+        get_architecture(self.arch)
         if self.epochs_head < 0 or self.epochs_all < 0 or self.epochs_head + self.epochs_all == 0:
             raise TrainingDataError("a run needs at least one epoch")
         if self.batch_size <= 0:
@@ -134,7 +139,7 @@ class TrainConfig:
         if self.input_hw_fixed is not None:
             h, w = self.input_hw_fixed
             return int(h), int(w)
-        arch = models.get_architecture(self.arch)
+        arch = get_architecture(self.arch)
         scale = arch.input_scale if self.input_scale is None else self.input_scale
         return input_size(get_task(self.task).crop_hw, scale, arch.min_side)
 
@@ -170,18 +175,6 @@ def _device(name: str) -> torch.device:
 
 def _seed(*parts: int) -> int:
     return int(np.random.default_rng(list(parts)).integers(2**62))
-
-
-def _atomic_torch_save(obj, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-
-
-def _atomic_json(obj, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, sort_keys=True))
-    os.replace(tmp, path)
 
 
 class Trainer:
@@ -235,7 +228,7 @@ class Trainer:
         self.best_model: nn.Module | None = None
         if resume and state_path.exists():
             self._load_state(state_path)
-        _atomic_json(cfg.to_dict(), self.out / CONFIG_FILE)
+        write_json_atomic(self.out / CONFIG_FILE, cfg.to_dict(), sort_keys=True)
 
     # -- state ---------------------------------------------------------------------------
     def _load_state(self, path: Path) -> None:
@@ -255,11 +248,11 @@ class Trainer:
             raise CheckpointError(f"cannot resume from {path}: {exc}") from None
 
     def _save_state(self, optimizer: torch.optim.Optimizer, phase: str) -> None:
-        _atomic_torch_save({"model": {k: v.detach().cpu() for k, v in self.model.state_dict().items()},
-                            "optimizer": optimizer.state_dict(), "optimizer_phase": phase,
-                            "state_json": json.dumps(self.state),
-                            "config_json": json.dumps(self.cfg.to_dict())},
-                           self.out / STATE_FILE)
+        saved = {"model": {k: v.detach().cpu() for k, v in self.model.state_dict().items()},
+                 "optimizer": optimizer.state_dict(), "optimizer_phase": phase,
+                 "state_json": json.dumps(self.state),
+                 "config_json": json.dumps(self.cfg.to_dict())}
+        write_atomic(self.out / STATE_FILE, lambda tmp: torch.save(saved, tmp))
 
     def _meta(self, extra: dict | None = None) -> dict:
         return {"task": self.cfg.task, "arch": self.cfg.arch, "input_hw": list(self.cfg.input_hw()),
@@ -325,8 +318,9 @@ class Trainer:
             save_checkpoint(self.out / "best", self.model,
                             self._meta({"metrics": {"val": s["best"]}}))
         s.update(train_loss_sum=0.0, train_correct=0, train_seen=0, epoch_seconds=0.0)
-        _atomic_json({"config": self.cfg.to_dict(), "history": s["history"], "best": s["best"]},
-                     self.out / METRICS_FILE)
+        write_json_atomic(self.out / METRICS_FILE, {"config": self.cfg.to_dict(),
+                                                    "history": s["history"], "best": s["best"]},
+                          sort_keys=True)
 
     # -- run -----------------------------------------------------------------------------
     def run(self) -> dict:
@@ -399,7 +393,7 @@ class Trainer:
             draw_confusion(np.array(ev["confusion"]), self.task.classes,
                            self.out / "confusion_val.png", f"{cfg.task} {cfg.arch} (validation)")
             summary["val"] = {k: v for k, v in ev.items() if k != "pred"}
-        _atomic_json(summary, self.out / "summary.json")
+        write_json_atomic(self.out / "summary.json", summary, sort_keys=True)
         return summary
 
 

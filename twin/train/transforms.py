@@ -1,9 +1,8 @@
-"""Crop preparation and the augmentation of the paper's Table B1, batched on tensors.
+"""The augmentation of the paper's Table B1, batched on tensors, and the networks' input sizes.
 
-Every crop goes through :func:`prepare_crops` (resize to the network's input size with
-OpenCV's area filter), in training, evaluation and recognition alike, then :func:`to_input`
-(float, ImageNet normalization). Training adds :func:`augment` between the two, per image but
-on the whole batch at once:
+Crops are resized and normalized by :mod:`twin.perception.network_input` (:func:`prepare_crops`,
+:func:`to_input`), in training, evaluation and recognition alike. Training adds :func:`augment`
+between the two, per image but on the whole batch at once:
 
 * colour (SPEC, Table B1): brightness and saturation +-20 %, contrast +-30 %, hue +-20 % of the
   way round the colour circle's quarter (a rotation of the chroma plane by up to +-0.2 x 90 deg);
@@ -18,17 +17,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import cv2
-import numpy as np
 import torch
 import torch.nn.functional as F
 
-__all__ = ["IMAGENET_MEAN", "IMAGENET_STD", "Augmentation", "TABLE_B1", "input_size",
-           "prepare_crops", "to_input", "augment"]
-
-#: ImageNet normalization (torchvision's), recorded in every checkpoint.
-IMAGENET_MEAN = (0.485, 0.456, 0.406)
-IMAGENET_STD = (0.229, 0.224, 0.225)
+__all__ = ["Augmentation", "TABLE_B1", "input_size", "augment"]
 
 
 @dataclass(frozen=True)
@@ -50,29 +42,6 @@ def input_size(crop_hw: tuple[int, int], scale: float, min_side: int = 1) -> tup
     """Return the network input (height, width) for a crop size and a scale."""
     h, w = (max(min_side, int(round(s * scale))) for s in crop_hw)
     return h, w
-
-
-def prepare_crops(crops: np.ndarray, input_hw: tuple[int, int]) -> np.ndarray:
-    """Resize uint8 crops (N, H, W, 3) to the input size (N, h, w, 3), uint8, area filter."""
-    crops = np.asarray(crops)
-    if crops.ndim != 4 or crops.shape[-1] != 3:
-        raise ValueError(f"crops must be (N, H, W, 3), got {crops.shape}")
-    h, w = input_hw
-    if crops.shape[1:3] == (h, w):
-        return np.ascontiguousarray(crops, dtype=np.uint8)
-    out = np.empty((len(crops), h, w, 3), np.uint8)
-    for i, crop in enumerate(crops):
-        out[i] = cv2.resize(crop, (w, h), interpolation=cv2.INTER_AREA)
-    return out
-
-
-def to_input(batch: torch.Tensor | np.ndarray, mean=IMAGENET_MEAN, std=IMAGENET_STD) -> torch.Tensor:
-    """uint8 (N, h, w, 3) -> normalized float (N, 3, h, w)."""
-    x = torch.as_tensor(batch)
-    x = x.permute(0, 3, 1, 2).float().div_(255.0)
-    m = torch.tensor(mean, dtype=x.dtype).view(1, 3, 1, 1)
-    s = torch.tensor(std, dtype=x.dtype).view(1, 3, 1, 1)
-    return (x - m) / s
 
 
 def _uniform(g: torch.Generator, n: int, lo: float, hi: float) -> torch.Tensor:

@@ -2,23 +2,23 @@
 
 A task names its classes (in the order of the model's outputs), the crop it reads (cut by
 :mod:`twin.perception.crops`, the functions recognition uses at run time) and the crop's size.
-Nothing here imports torch or MuJoCo.
+Nothing here imports torch or MuJoCo. Training (:mod:`twin.train`) and loading a checkpoint
+(:mod:`twin.perception.classifier`) both read them here.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from twin.core.piece_classes import PIECE_CLASSES
 from twin.perception import crops
-from twin.perception.fen import PIECE_CLASSES
-
-from twin.train.errors import TrainingDataError
+from twin.perception.errors import TrainingDataError
 
 __all__ = ["Task", "TASKS", "OCCUPANCY", "PIECE", "ARCHITECTURE_NAMES", "get_task",
            "crop_geometry"]
 
-#: The architectures :mod:`twin.train.models` builds (named here so that the command line can
-#: list them without importing torch).
+#: The architectures :mod:`twin.perception.networks` builds (named here so that the command line
+#: can list them without importing torch).
 ARCHITECTURE_NAMES = ("resnet34", "inception_v3", "resnet18", "mobilenet_v3_small", "small_cnn")
 
 
@@ -29,7 +29,7 @@ class Task:
     Attributes:
         name: ``"occupancy"`` or ``"piece"``.
         classes: Output classes in order: ``("empty", "occupied")``, or the 12 FEN symbols of
-            :data:`twin.perception.fen.PIECE_CLASSES`.
+            :data:`twin.core.piece_classes.PIECE_CLASSES`.
         crop_hw: (height, width) of the crop in pixels, as cut.
     """
 
