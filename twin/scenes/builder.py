@@ -6,9 +6,9 @@ reserve pieces, lights, the Panda with its printed fingers and hand camera, and 
 cameras. :class:`TwinScene` holds the compiled model and data with the names a caller needs.
 
 A *piece pool* scene (``SceneConfig(pool=True)``) holds, instead of one position's pieces, spare
-pieces of every type parked under the table; :func:`pose_pool` puts them on the board for any
-position by setting their free joints, so that one compiled scene renders many positions
-(synthetic data) without a rebuild.
+pieces of every type parked under the table; :func:`twin.scenes.pool.pose_pool` puts them on the
+board for any position by setting their free joints, so that one compiled scene renders many
+positions (synthetic data) without a rebuild. :mod:`twin.scenes.export` writes a scene as MJCF.
 """
 
 from __future__ import annotations
@@ -16,10 +16,8 @@ from __future__ import annotations
 import io
 import math
 import os
-import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import chess
 import mujoco
@@ -29,9 +27,11 @@ from twin import config
 from twin.assets import board as board_asset
 from twin.assets import gripper
 from twin.assets import pieces as piece_assets
-from twin.errors import InvalidFenError, OutputError
+from twin.assets import robot
+from twin.core.piece_collision import piece_collision
+from twin.core.transforms import look_at_mujoco, quat_z
+from twin.kinematics import views
 from twin.scenes import placement as placement_mod
-from twin.scenes import robot, views
 from twin.scenes.placement import Placement
 
 #: Prefix of the Panda's names in the scene.
@@ -136,10 +136,6 @@ def piece_body_name(name: str) -> str:
     return f"piece_{name}"
 
 
-def _quat_z(yaw: float) -> list[float]:
-    return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
-
-
 def _stl_bytes(mesh) -> bytes:
     buf = io.BytesIO()
     mesh.export(buf, file_type="stl")
@@ -193,7 +189,7 @@ def _add_board(spec: mujoco.MjSpec, pose: config.BoardPose) -> None:
     spec.add_texture(name="board", type=mujoco.mjtTexture.mjTEXTURE_2D, file="board.png")
     mat = spec.add_material(name="board", specular=0.15, shininess=0.3)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "board"
-    body = spec.worldbody.add_body(name="board", pos=[pose.x, pose.y, 0.0], quat=_quat_z(pose.yaw))
+    body = spec.worldbody.add_body(name="board", pos=[pose.x, pose.y, 0.0], quat=quat_z(pose.yaw))
     half = config.BOARD_SIZE / 2
     body.add_geom(name="board", type=mujoco.mjtGeom.mjGEOM_BOX,
                   size=[half, half, pose.z / 2], pos=[0, 0, pose.z / 2], material="board",
@@ -234,7 +230,7 @@ def _add_piece_assets(spec: mujoco.MjSpec) -> None:
 
 def _add_piece(spec: mujoco.MjSpec, place: Placement, z: float) -> None:
     body = spec.worldbody.add_body(name=piece_body_name(place.name),
-                                   pos=[place.xy[0], place.xy[1], z], quat=_quat_z(place.yaw))
+                                   pos=[place.xy[0], place.xy[1], z], quat=quat_z(place.yaw))
     body.add_freejoint(name=f"{piece_body_name(place.name)}_free")
     material = f"piece_{chess.COLOR_NAMES[place.piece.color]}"
     body.add_geom(name=f"{piece_body_name(place.name)}_visual", type=mujoco.mjtGeom.mjGEOM_MESH,
@@ -246,7 +242,7 @@ def _add_piece(spec: mujoco.MjSpec, place: Placement, z: float) -> None:
         "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
         "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
     }
-    for i, prim in enumerate(piece_assets.piece_collision(place.piece.piece_type)):
+    for i, prim in enumerate(piece_collision(place.piece.piece_type)):
         body.add_geom(name=f"{piece_body_name(place.name)}_col{i}", type=kinds[prim.kind],
                       size=list(prim.size), pos=list(prim.pos), group=COLLISION_GROUP,
                       density=config.PIECE_DENSITY, condim=4,
@@ -305,7 +301,7 @@ def _add_cameras(spec: mujoco.MjSpec, cfg: SceneConfig) -> None:
     eye = np.array([0.55, 1.05, 0.62])
     target = np.array([0.0, 0.30, 0.10])
     quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, views.look_at(eye, target).ravel())
+    mujoco.mju_mat2Quat(quat, look_at_mujoco(eye, target).ravel())
     world.add_camera(name="overview", pos=eye, quat=quat, fovy=50)
 
 
@@ -374,103 +370,9 @@ def build_scene(cfg: SceneConfig | None = None, *,
     mujoco.mj_forward(model, data)
     scene = TwinScene(spec, model, data, position, placements, cfg)
     if cfg.pool:
+        from twin.scenes.pool import pose_pool  # pool.py builds on this module's names
+
         reserve = [p for p in placements if p.square is None]
         pose_pool(scene, position, [p for p in placements if p.square is not None], cfg.board_pose)
         scene.placements += reserve
     return scene
-
-
-def pose_pool(scene: TwinScene, position: chess.Board | str,
-              placements: list[Placement] | None = None,
-              pose: config.BoardPose | None = None) -> list[Placement]:
-    """Put a pool scene's pieces on the board for a position and park the others.
-
-    Sets the pool pieces' free joints (and hides the parked ones' visual geoms in
-    :data:`PARKED_GROUP`), then runs ``mj_forward``: the scene is ready to render, no physics
-    step needed. Updates ``scene.board`` and ``scene.placements``.
-
-    Args:
-        scene: A scene built with ``SceneConfig(pool=True)``.
-        position: The position (a board, a FEN or ``"startpos"``).
-        placements: Where its pieces stand, from :func:`twin.scenes.placement.place_pieces`
-            (with the caller's offsets and yaws); default: every piece on its square centre.
-        pose: The board pose the placements were computed for (default: the scene's).
-
-    Returns:
-        The pieces on the board, named after their pool bodies (``"pool_N1"``), with squares.
-
-    Raises:
-        InvalidFenError: For a FEN python-chess rejects, or a position with more pieces of a
-            type than the pool holds.
-        ValueError: For a scene that is not a pool scene.
-    """
-    if not scene.config.pool:
-        raise ValueError("pose_pool needs a scene built with SceneConfig(pool=True)")
-    board = placement_mod.parse_fen(position) if isinstance(position, str) else position
-    pose = pose or scene.config.board_pose
-    if placements is None:
-        placements = placement_mod.place_pieces(board, pose)
-    free: dict[str, list[Placement]] = {}
-    for place in pool_parking():
-        free.setdefault(place.piece.symbol(), []).append(place)
-    model, data = scene.model, scene.data
-    posed = []
-    for place in placements:
-        spares = free.get(place.piece.symbol(), [])
-        if not spares:
-            count = sum(p.piece == place.piece for p in placements)
-            raise InvalidFenError(
-                f"the position has {count} {chess.COLOR_NAMES[place.piece.color]} "
-                f"{chess.piece_name(place.piece.piece_type)}s; the piece pool holds "
-                f"{POOL_COUNTS[place.piece.piece_type]}")
-        body = spares.pop(0)
-        _set_pool_piece(model, data, body.name, (*place.xy, pose.z), place.yaw, PIECE_GROUP)
-        posed.append(Placement(body.name, place.piece, place.square, place.xy, place.yaw,
-                               place.offset))
-    for spares in free.values():
-        for body in spares:
-            _set_pool_piece(model, data, body.name, (*body.xy, POOL_PARK_Z), 0.0, PARKED_GROUP)
-    mujoco.mj_forward(model, data)
-    scene.board = board
-    scene.placements = posed
-    return posed
-
-
-def _set_pool_piece(model: mujoco.MjModel, data: mujoco.MjData, name: str,
-                    xyz: tuple[float, float, float], yaw: float, group: int) -> None:
-    body = piece_body_name(name)
-    joint = data.joint(f"{body}_free")
-    joint.qpos[:3] = xyz
-    joint.qpos[3:] = _quat_z(yaw)
-    joint.qvel[:] = 0.0
-    model.geom(f"{body}_visual").group[0] = group
-
-
-def export_scene(scene: TwinScene, out_dir: str | os.PathLike) -> Path:
-    """Write the scene as a self-contained MJCF folder: ``scene.xml`` plus meshes and textures.
-
-    The folder loads on its own with ``mujoco.MjModel.from_xml_path(out_dir / "scene.xml")``.
-
-    Raises:
-        OutputError: If the folder cannot be written.
-    """
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "assets").mkdir(exist_ok=True)
-        spec = scene.spec.copy()
-        for name, blob in scene.spec.assets.items():
-            (out / "assets" / name).write_bytes(blob)
-        for mesh in spec.meshes:
-            if mesh.file:
-                src = Path(mesh.file)
-                if src.is_absolute():
-                    shutil.copyfile(src, out / "assets" / src.name)
-                    mesh.file = src.name
-        spec.meshdir = "assets"
-        spec.texturedir = "assets"
-        xml = spec.to_xml()
-        (out / "scene.xml").write_text(xml)
-    except OSError as exc:
-        raise OutputError(f"cannot write the scene to {out}: {exc.strerror or exc}") from None
-    return out / "scene.xml"

@@ -13,6 +13,7 @@ from twin.errors import TwinError
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
+    from twin.kinematics.views import ROBOT_VIEWS
     from twin.scenes import views
     from twin.scenes.builder import DEFAULT_OFFSCREEN, SceneConfig, build_scene
     from twin.scenes.render import SceneRenderer, camera_record, write_png
@@ -26,7 +27,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
         check_writable(args.camera_out)
     offscreen = (max(args.width, DEFAULT_OFFSCREEN[0]), max(args.height, DEFAULT_OFFSCREEN[1]))
     # In a robot view the arm stands in that view's pose, as the real robot does to take it.
-    arm_pose = args.view if args.view in views.ROBOT_VIEWS else "ready"
+    arm_pose = args.view if args.view in ROBOT_VIEWS else "ready"
     scene = build_scene(SceneConfig(fen=args.fen, seed=args.seed, panda_path=args.panda,
                                     offscreen=offscreen, arm_pose=arm_pose))
     with SceneRenderer(scene) as renderer:
@@ -40,7 +41,8 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_scene(args: argparse.Namespace) -> int:
-    from twin.scenes.builder import SceneConfig, build_scene, export_scene
+    from twin.scenes.builder import SceneConfig, build_scene
+    from twin.scenes.export import export_scene
 
     scene = build_scene(SceneConfig(fen=args.fen, seed=args.seed, panda_path=args.panda))
     print(export_scene(scene, args.out))

@@ -12,7 +12,8 @@ from twin import board_geometry, config
 from twin.errors import InvalidFenError
 from twin.scenes import placement
 from twin.scenes.builder import (PARKED_GROUP, PIECE_GROUP, POOL_COUNTS, POOL_PARK_Z, SceneConfig,
-                                 build_scene, piece_body_name, pool_parking, pose_pool)
+                                 build_scene, piece_body_name, pool_parking)
+from twin.scenes.pool import pose_pool
 
 ITALIAN = "r1bqkb1r/pppp1ppp/2n2n2/4p3/2B1P3/5N2/PPPP1PPP/RNBQK2R w KQkq - 4 4"
 
