@@ -1,5 +1,5 @@
-"""PhotoSet: a folder of board photos as classifier crops (rendered real sets, or real photos),
-and the crop-window shift of twin.perception.crops that its subset S needs.
+"""PhotoSet: a folder of board photos as classifier crops (rendered real sets, or real photos).
+(The crop-window shift its subset S needs is tested in test_crops.py.)
 
 The piece-square photos are rendered once per module at 960 x 540 (where three or four board
 markers are found in the recognition view), the game photos at 320 x 180.
@@ -19,7 +19,6 @@ import pytest
 from twin.core import piece_square_protocol as protocol
 from twin.core.piece_square_protocol import SubImage
 from twin.datagen.real_set import render_game_set, render_piece_square
-from twin.perception.marker_fit import geometry_from_markers
 from twin.perception.photo_set import PhotoSet, PhotoSetError
 from twin.errors import MarkersNotFoundError, TwinError
 from twin.perception import crops
@@ -57,89 +56,6 @@ def _copy_photos(src: Path, dst: Path, names) -> Path:
     for name in names:
         shutil.copy(src / name, dst / name)
     return dst
-
-
-# ------------------------------------------------------------------------------------------
-# crops.py: the crop-window shift
-# ------------------------------------------------------------------------------------------
-def _random_top(side: int) -> np.ndarray:
-    return np.random.default_rng(0).integers(0, 256, (side, side, 3), dtype=np.uint8)
-
-
-def test_shift_px_rounds_quarter_squares_symmetrically():
-    assert crops.shift_px((0.0, 0.0)) == (0, 0)
-    assert [crops.shift_px(s) for s in protocol.QUARTER_SHIFTS] == [(0, -13), (0, 13), (-13, 0),
-                                                                    (13, 0)]
-    assert crops.shift_px((1.0, -0.5)) == (50, 25)
-    with pytest.raises(ValueError):
-        crops.shift_px((float("nan"), 0.0))
-
-
-@pytest.mark.parametrize("square", [chess.E4, chess.A8, chess.H1, chess.B7])
-@pytest.mark.parametrize("shift", protocol.QUARTER_SHIFTS)
-def test_shifted_occupancy_crop_is_the_unshifted_crop_of_a_shifted_window(square, shift):
-    top = _random_top(500)
-    plain = crops.occupancy_crop(top, square)
-    assert plain is not None and np.array_equal(plain, crops.occupancy_crop(top, square, (0, 0)))
-    shifted = crops.occupancy_crop(top, square, shift)
-    assert shifted.shape == plain.shape and not np.array_equal(shifted, plain)
-    sx, sy = crops.shift_px(shift)
-    # Move the picture the other way: its unshifted window then shows the shifted one.
-    moved = np.roll(top, (-sy, -sx), axis=(0, 1))
-    assert np.array_equal(shifted, crops.occupancy_crop(moved, square))
-    # And it is the window of the square moved towards h (dx) and rank 8 (dy) in the top view.
-    row, col = crops.square_row_col(square)
-    y0, x0 = 25 + 50 * row + sy, 25 + 50 * col + sx
-    assert np.array_equal(shifted, top[y0:y0 + 100, x0:x0 + 100])
-
-
-@pytest.mark.parametrize("square", [chess.A8, chess.D4, chess.H1, chess.E5])
-@pytest.mark.parametrize("shift", protocol.QUARTER_SHIFTS)
-def test_shifted_piece_crop_is_the_unshifted_crop_of_a_shifted_window(square, shift):
-    top = _random_top(800)
-    plain = crops.piece_crop(top, square)
-    shifted = crops.piece_crop(top, square, shift)
-    assert shifted.shape == plain.shape == (200, 100, 3)
-    assert not np.array_equal(shifted, plain)
-    sx, sy = crops.shift_px(shift)
-    moved = np.roll(top, (-sy, -sx), axis=(0, 1))
-    assert np.array_equal(shifted, crops.piece_crop(moved, square))
-    x1, y1, x2, y2 = crops.piece_window(square)
-    assert crops.piece_window(square, shift) == (x1 + sx, y1 + sy, x2 + sx, y2 + sy)
-
-
-def test_a_shift_towards_h_moves_the_window_right_before_mirroring():
-    top = np.zeros((800, 800), np.uint8)
-    x1, y1, x2, y2 = crops.piece_window(chess.B2)  # mirrored file
-    top[y2 - 20, x2:x2 + 13] = 255  # just right of the window, in the board's frame
-    assert crops.piece_crop(top, chess.B2).max() == 0
-    crop = crops.piece_crop(top, chess.B2, (0.25, 0.0))
-    assert crop[-20].max() == 255 and crop[-20, :13].min() == 255  # mirrored: at the left
-
-
-def test_windows_leaving_the_top_view_are_black_there():
-    top = np.full((500, 500, 3), 200, np.uint8)
-    crop = crops.occupancy_crop(top, chess.A8, (-1.0, 1.0))  # 25 px out on both sides
-    assert crop.shape == (100, 100, 3)
-    assert crop[:25].max() == 0 and crop[:, :25].max() == 0 and crop[25:, 25:].min() == 200
-
-
-def test_crops_of_an_image_take_one_shift_per_square():
-    image = np.random.default_rng(1).integers(0, 256, (540, 960, 3), dtype=np.uint8)
-    from twin.core.transforms import look_at_opencv
-    from twin import config
-
-    K = config.CameraIntrinsics(960, 540).matrix()
-    geometry = project_board(config.BoardPose(), K, look_at_opencv(config.READY_CAMERA_POSITION,
-                                                                    config.READY_CAMERA_TARGET))
-    squares = [chess.A1, chess.E4]
-    plain = crops.occupancy_crops(image, geometry, squares)
-    assert np.array_equal(plain, crops.occupancy_crops(image, geometry, squares, [(0, 0)] * 2))
-    shifted = crops.piece_crops(image, geometry, squares, [(0, 0), (0.25, 0)])
-    assert np.array_equal(shifted[0], crops.piece_crops(image, geometry, [chess.A1])[0])
-    assert not np.array_equal(shifted[1], crops.piece_crops(image, geometry, [chess.E4])[0])
-    with pytest.raises(ValueError):
-        crops.occupancy_crops(image, geometry, squares, [(0, 0)])
 
 
 # ------------------------------------------------------------------------------------------
@@ -273,11 +189,6 @@ def test_photos_without_markers_or_off_the_set_are_clear_errors(ps_folder, tmp_p
     with_cam = PhotoSet(moved, camera={"K": np.eye(3).tolist(), "width": 64, "height": 64})
     with pytest.raises(PhotoSetError, match="960x540 px but its camera is for 64x64"):
         with_cam.geometry(PHOTOS[0])
-
-
-def test_geometry_from_markers_needs_three():
-    with pytest.raises(MarkersNotFoundError, match=r"id 3 \(h8\), 4 \(a8\)"):
-        geometry_from_markers({1: np.zeros((4, 2)), 2: np.ones((4, 2))})
 
 
 def test_bad_folders_are_named(tmp_path):

@@ -2,22 +2,20 @@
 :mod:`twin.perception.localization_scene`): markers, fit, projection into other views, errors.
 
 Renders real scenes (software EGL on a CPU: each scene is built once per module and rendered at
-1280x720 or less). Figures checked against the simulator's ground truth.
+1280x720 or less). Figures checked against the simulator's ground truth. (The ``twin localize``
+command: test_perception_commands.py; the scene itself: test_localization_scene.py.)
 """
 
 from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import mujoco
 import numpy as np
 import pytest
 
 from twin import board_geometry, config
-from twin.cli import main
 from twin.errors import BoardNotInViewError, InconsistentMarkersError, MarkersNotFoundError
 from twin.perception import markers, pipeline, projection
 from twin.perception.hand_eye import HandEyeError
@@ -63,15 +61,6 @@ def _true_marker_corners(scene, view: str, width: int, height: int) -> dict[int,
         )
         for mid in markers.BOARD_MARKER_IDS
     }
-
-
-def test_ground_truth_is_the_built_pose():
-    scene = build_localization_scene(board_pose=MOVED, camera=CAMERA)
-    truth = true_board_pose(scene)
-    assert truth.x == pytest.approx(MOVED.x, abs=1e-9)
-    assert truth.y == pytest.approx(MOVED.y, abs=1e-9)
-    assert truth.yaw == pytest.approx(MOVED.yaw, abs=1e-9)
-    assert truth.z == pytest.approx(MOVED.z, abs=1e-9)
 
 
 def test_markers_detected_where_the_true_camera_projects_them(hover):
@@ -216,46 +205,3 @@ def test_inconsistent_markers_raise(hover):
     bad[3] = found[3] + np.array([25.0, 0.0])  # marker 3 seen 2 cm from where it is
     with pytest.raises(InconsistentMarkersError):
         pipeline.localize_detections([bad], K, T)
-
-
-def test_cli_localize_json(capsys):
-    rc = main(["localize", "--json", "--seed", "1", "--captures", "2",
-               "--width", "960", "--height", "540", "--hand-eye-error", "1,0.1"])
-    assert rc == 0
-    report = json.loads(capsys.readouterr().out)
-    for key in ("fen", "seed", "captures", "markers_seen", "fitted_pose", "true_pose",
-                "pose_error", "square_error", "hand_eye_error", "timings_s", "fit_rms_mm"):
-        assert key in report
-    assert report["captures"] == 2 and report["image_size"] == [960, 540]
-    assert set(report["square_error"]) >= {"mean_mm", "max_mm", "xy_mean_mm", "z_mm"}
-    assert report["hand_eye_error"]["translation_mm"] == pytest.approx(1.0)
-    assert report["hand_eye_error"]["rotation_deg"] == pytest.approx(0.1)
-    assert report["square_error"]["max_mm"] < 6.0
-    moved = report["true_pose"]
-    assert abs(moved["x_mm"]) <= 30.0 and abs(moved["yaw_deg"]) <= 3.0
-    assert (moved["x_mm"], moved["yaw_deg"]) != (0.0, 0.0)
-
-
-@pytest.mark.parametrize(
-    "args, message",
-    [
-        (["--captures", "0"], "--captures"),
-        (["--hand-eye-error", "2"], "--hand-eye-error"),
-        (["--hand-eye-error", "1,-1"], "--hand-eye-error"),
-        (["--noise", "nan"], "--noise"),
-        (["--width", "640"], "--width and --height"),
-        (["--fen", "not a fen"], "invalid FEN"),
-    ],
-)
-def test_cli_bad_arguments_give_one_line(capsys, args, message):
-    assert main(["localize", *args]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("twin: error: ") and message in err
-    assert len(err.strip().splitlines()) == 1
-
-
-def test_cli_entry_point_exit_status():
-    proc = subprocess.run([sys.executable, "-m", "twin.cli", "localize", "--captures", "x"],
-                          capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1 and "twin: error:" in proc.stderr

@@ -6,16 +6,25 @@ optionally ``width`` and ``height`` (px) and ``board_pose`` (``{x, y, yaw, z}`` 
 ``[x, y, yaw(, z)]``, m and rad). ``twin recognize`` and the photo sets
 (:class:`twin.perception.photo_set.PhotoSet`) read records with these functions, so a file that one
 reads the other reads too.
+
+:func:`read_camera_file` finds the record in the three files that hold one: a record itself, a
+chesscog export's label JSON (``twin datagen export --format chesscog``: the record under its
+``twin`` key) and a ``cameras.json`` (photo name -> record), whose entry is named with
+``FILE#NAME``, a ``photo_name`` or, failing both, the image's own file name.
 """
 
 from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
 
 import numpy as np
 
 from twin import config
 from twin.errors import CameraRecordError
 
-__all__ = ["camera_matrices", "board_pose"]
+__all__ = ["camera_matrices", "board_pose", "read_camera_file", "record_of"]
 
 
 def camera_matrices(values, where: str, need_T: bool = True
@@ -70,3 +79,75 @@ def board_pose(values, where: str) -> config.BoardPose:
         return config.BoardPose(x=x, y=y, yaw=yaw, **({"z": z[0]} if z else {}))
     except (KeyError, TypeError, ValueError):
         raise CameraRecordError(f"{where}: board_pose must hold x, y, yaw, z (m, rad)") from None
+
+
+def _is_record(values) -> bool:
+    return isinstance(values, dict) and "K" in values
+
+
+def record_of(values, where: str, photo_name: str | None = None) -> dict:
+    """Return the camera record held by a camera file's JSON content.
+
+    Args:
+        values: The parsed JSON: a record (``K``, ...), a chesscog export label (the record
+            under ``twin``) or a ``cameras.json`` mapping of photo names to records.
+        where: The file, for error messages.
+        photo_name: The entry of a ``cameras.json`` (refused for the other two, which hold one).
+
+    Raises:
+        CameraRecordError: No record; a ``cameras.json`` without that entry or without a name
+            (the message lists the names it holds).
+    """
+    single = values if _is_record(values) else (
+        values["twin"] if isinstance(values, dict) and _is_record(values.get("twin")) else None)
+    if single is not None:
+        if photo_name is not None:
+            raise CameraRecordError(f"{where} holds one camera, not a cameras.json: it has no "
+                                    f"entry {photo_name!r} to choose")
+        return single
+    if isinstance(values, dict) and values and all(_is_record(v) for v in values.values()):
+        names = sorted(values)
+        shown = ", ".join(names[:5]) + (f" and {len(names) - 5} more" if len(names) > 5 else "")
+        if photo_name is None:
+            raise CameraRecordError(f"{where} holds the cameras of {len(names)} photos: name one "
+                                    f"with FILE#NAME or --photo-name ({shown})")
+        if photo_name not in values:
+            raise CameraRecordError(f"{where} has no camera for {photo_name!r}: it holds {shown}")
+        return values[photo_name]
+    raise CameraRecordError(f"{where} holds no camera: expected K (and T_world_cam), a chesscog "
+                            f"export label with a twin key, or a cameras.json of photo names")
+
+
+def read_camera_file(spec: str | os.PathLike, photo_name: str | None = None,
+                     image_name: str | None = None) -> dict:
+    """Read the camera record of a camera file (see the module docstring).
+
+    Args:
+        spec: The file, or ``FILE#NAME`` for one entry of a ``cameras.json`` (a file whose own
+            name holds ``#`` is taken whole when it exists).
+        photo_name: The entry of a ``cameras.json`` (not with ``FILE#NAME``).
+        image_name: The image's file name: the entry of a ``cameras.json`` when neither of the
+            others names one and the file holds it.
+
+    Raises:
+        CameraRecordError: A missing or unreadable file, two names, no such entry, no record.
+    """
+    spec = str(spec)
+    path, name = Path(spec), None
+    if not path.is_file() and "#" in spec:
+        head, _, name = spec.rpartition("#")
+        path = Path(head)
+        if photo_name is not None and photo_name != name:
+            raise CameraRecordError(f"--camera {spec} names the photo {name!r} and --photo-name "
+                                    f"{photo_name!r}: give one")
+    name = name or photo_name
+    try:
+        values = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise CameraRecordError(f"camera file not found: {path}") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise CameraRecordError(f"camera file {path} is not readable JSON: {exc}") from None
+    if (name is None and image_name is not None and isinstance(values, dict)
+            and not _is_record(values) and _is_record(values.get(image_name))):
+        name = image_name
+    return record_of(values, str(path), name)

@@ -1,5 +1,8 @@
 """``twin localize`` and ``twin recognize``.
 
+``twin recognize``: read the position in an image (or in a stored sample of a data set) with the
+trained classifiers and check it (:mod:`twin.perception.recognize`).
+
 ``twin localize``: locate the board like the robot does and measure the error against the truth.
 
 Builds a scene with the board moved and turned at random (by the seed) from its default
@@ -14,6 +17,7 @@ import argparse
 import json
 import math
 
+from twin import config
 from twin.arguments import add_panda_argument, non_negative_float, positive_int
 from twin.errors import TwinError
 from twin.perception.decode import DECODERS
@@ -50,8 +54,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--fen", default="startpos", help="a FEN, or 'startpos'")
     p.add_argument("--seed", type=int, default=0,
                    help="seed of the board placement, the pieces' jitter and the noise (default 0)")
-    p.add_argument("--captures", type=positive_int, default=5, metavar="K",
-                   help="captures to average (default 5, as the robot)")
+    p.add_argument("--captures", type=positive_int, default=config.LOCALIZATION_CAPTURES,
+                   metavar="K",
+                   help=f"captures to average (default {config.LOCALIZATION_CAPTURES}, as the robot)")
     p.add_argument("--noise", type=non_negative_float, default=0.0, metavar="SIGMA_PX",
                    help="extra Gaussian noise on the detected marker corners, pixels (default 0)")
     p.add_argument("--hand-eye-error", type=parse_hand_eye_error, default=(0.0, 0.0),
@@ -61,9 +66,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--sensor-noise", type=non_negative_float, default=None, metavar="LEVELS",
                    help="Gaussian sensor noise of each capture, 8-bit gray levels (default 2)")
     p.add_argument("--width", type=positive_int, default=None,
-                   help="capture width in pixels (default 1920, the ZED2's HD1080)")
+                   help=f"capture width in pixels (default {config.CAMERA_WIDTH}, the ZED2's "
+                   f"HD1080)")
     p.add_argument("--height", type=positive_int, default=None,
-                   help="capture height in pixels (default 1080)")
+                   help=f"capture height in pixels (default {config.CAMERA_HEIGHT})")
     p.add_argument("--json", action="store_true", help="print JSON")
     add_panda_argument(p)
     p.set_defaults(func=_cmd_localize)
@@ -156,6 +162,25 @@ def format_report(report: dict) -> str:
 # ------------------------------------------------------------------------------------------
 # twin recognize
 # ------------------------------------------------------------------------------------------
+#: What ``--models`` holds, for ``twin recognize --help``.
+MODELS_HELP = (
+    "folder with one checkpoint per classifier: DIR/occupancy and DIR/piece, each a checkpoint "
+    "folder (model.pt and model.json) or a twin train run, whose best epoch DIR/TASK/best is "
+    "used. Train into it with twin train --task occupancy --out DIR/occupancy and twin train "
+    "--task piece --out DIR/piece")
+
+
+def _index(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a sample index (0, 1, ...), got {text!r}") \
+            from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a sample index is >= 0, got {value}")
+    return value
+
+
 def _register_recognize(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "recognize",
@@ -164,17 +189,28 @@ def _register_recognize(subparsers: argparse._SubParsersAction) -> None:
         "pose, from the ArUco markers seen through that camera, or from labelled --corners), "
         "classify occupancy and pieces in one batch each, print the FEN with per-square "
         "probabilities, and run the two-step legality check: a valid position (else 'retry'), "
-        "and with --previous-fen the legal move that explains the change (else 'halt').",
+        "and with --previous-fen the legal move that explains the change (else 'halt'). "
+        "The image is --image, or sample --index of a --dataset (a twin datagen folder or a "
+        "chesscog export), whose stored camera and board give the geometry. Every square's "
+        "centre must lie inside the image.",
     )
-    p.add_argument("--image", required=True, metavar="PNG", help="the camera image")
+    p.add_argument("--image", metavar="PNG", default=None, help="the camera image")
+    p.add_argument("--dataset", metavar="DIR", default=None,
+                   help="read the image, camera and board of a stored sample instead: a twin "
+                   "datagen folder (HDF5 shards) or a twin datagen export --format chesscog "
+                   "folder; with --index")
+    p.add_argument("--index", type=_index, default=None, metavar="I",
+                   help="the sample of --dataset (its index in the data set)")
     p.add_argument("--camera", metavar="JSON", default=None,
-                   help="camera file (twin render --camera-out, or a data set's cameras.json "
-                   "entry): K and T_world_cam, optionally board_pose")
+                   help="camera file: K and T_world_cam, optionally board_pose (twin render "
+                   "--camera-out), a chesscog export's label JSON, or a cameras.json of photo "
+                   "names (one entry: FILE#NAME, --photo-name NAME, or the --image's file name)")
+    p.add_argument("--photo-name", metavar="NAME", default=None,
+                   help="the entry of a cameras.json given as --camera")
     p.add_argument("--corners", metavar="JSON", default=None,
                    help="labelled playing-area corners a1, h1, h8, a8 in pixels (a JSON list of "
                    "four [x, y]), instead of localizing the board")
-    p.add_argument("--models", required=True, metavar="DIR",
-                   help="folder with occupancy/ and piece/ checkpoints (twin train outputs)")
+    p.add_argument("--models", required=True, metavar="DIR", help=MODELS_HELP)
     p.add_argument("--previous-fen", default=None, metavar="FEN",
                    help="the last known position: find the move that explains the change")
     p.add_argument("--turn", choices=("w", "b"), default=None,
@@ -194,12 +230,34 @@ def _read_json_file(path: str, what: str):
         return json.loads(Path(path).read_text())
     except FileNotFoundError:
         raise TwinError(f"{what} file not found: {path}") from None
-    except (OSError, ValueError) as exc:
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise TwinError(f"{what} file {path} is not readable JSON: {exc}") from None
+
+
+def _check_recognize_arguments(args: argparse.Namespace) -> None:
+    """Refuse contradictory or missing inputs before anything heavy is imported."""
+    if (args.image is None) == (args.dataset is None):
+        raise TwinError("recognize: give --image PNG or --dataset DIR --index I")
+    if args.dataset is not None:
+        if args.index is None:
+            raise TwinError("recognize: --dataset needs --index I (the sample to read)")
+        given = [f"--{name}" for name in ("camera", "photo_name", "corners")
+                 if getattr(args, name) is not None]
+        if given:
+            raise TwinError(f"recognize: --dataset brings its own camera and board; leave out "
+                            f"{', '.join(o.replace('_', '-') for o in given)}")
+    elif args.index is not None:
+        raise TwinError("recognize: --index belongs to --dataset")
+    if args.photo_name is not None and args.camera is None:
+        raise TwinError("recognize: --photo-name names an entry of the cameras.json of --camera")
+    if args.camera is not None and args.corners is not None:
+        raise TwinError("recognize: give --camera or --corners, not both")
 
 
 def image_geometry(image, camera: dict | None, corners=None):
     """Return the board geometry of an image: labelled corners, a known board pose, or markers.
+
+    Every square's centre must lie inside the image, whatever the source of the geometry.
 
     Args:
         image: (H, W, 3) uint8 RGB.
@@ -210,17 +268,21 @@ def image_geometry(image, camera: dict | None, corners=None):
 
     Raises:
         TwinError: Neither usable corners nor a camera; a camera file without K;
-            too few markers found (a subclass naming the missing ids).
+            too few markers found (a subclass naming the missing ids); a board behind the
+            camera or with squares outside the image (:class:`twin.errors.BoardNotInViewError`).
     """
     import numpy as np
 
-    from twin.perception.projection import geometry_from_corners, project_board
+    from twin.perception.projection import (geometry_from_corners, project_board,
+                                            require_squares_in_image)
 
+    height, width = image.shape[:2]
     if corners is not None:
         try:
-            return geometry_from_corners(np.asarray(corners, dtype=float))
-        except ValueError as exc:
+            geometry = geometry_from_corners(np.asarray(corners, dtype=float))
+        except (TypeError, ValueError) as exc:
             raise TwinError(f"corners: {exc}") from None
+        return require_squares_in_image(geometry, width, height, "--corners")
     if camera is None:
         raise TwinError("give --camera (K, with T_world_cam and board_pose if known) or --corners")
     from twin.perception.camera_record import board_pose, camera_matrices
@@ -229,36 +291,64 @@ def image_geometry(image, camera: dict | None, corners=None):
     pose = camera.get("board_pose") if isinstance(camera, dict) else None
     K, T, _ = camera_matrices(camera, "the camera file", need_T=pose is not None)
     if pose is not None:
-        return project_board(board_pose(pose, "the camera file"), K, T)
+        geometry = project_board(board_pose(pose, "the camera file"), K, T)
+        return require_squares_in_image(geometry, width, height,
+                                        "the camera file's board pose")
     # No board pose: fit the board to the markers this image shows (at least three), through
-    # the camera's intrinsics; the same fit reads a user's own photos (twin.datagen.photo_set).
+    # the camera's intrinsics; the same fit reads a user's own photos (twin.perception.photo_set).
     from twin.perception.markers import detect_markers
 
-    return geometry_from_markers(detect_markers(image), K, image.shape[1])
+    geometry = geometry_from_markers(detect_markers(image), K, width)
+    return require_squares_in_image(geometry, width, height, "the board fitted to the markers")
 
 
 def _cmd_recognize(args: argparse.Namespace) -> int:
-    import chess
-    import cv2
+    _check_recognize_arguments(args)
+    from pathlib import Path
 
-    from twin.perception.recognize import Recognizer
-
-    image = cv2.imread(args.image, cv2.IMREAD_COLOR)
-    if image is None:
-        raise TwinError(f"cannot read the image {args.image}")
-    image = image[..., ::-1].copy()
-    camera = _read_json_file(args.camera, "camera") if args.camera else None
-    corners = _read_json_file(args.corners, "corners") if args.corners else None
+    if not Path(args.models).is_dir():
+        raise TwinError(f"models folder not found: {args.models} ({MODELS_HELP})")
     previous = None
     if args.previous_fen is not None:
         from twin.scenes.placement import parse_fen
 
         previous = parse_fen(args.previous_fen)
+
+    import chess
+
+    from twin.perception.recognize import Recognizer, find_checkpoint
+
+    for task in ("occupancy", "piece"):
+        find_checkpoint(args.models, task)  # a missing checkpoint is named before any work
+    sample = None
+    if args.dataset is not None:
+        from twin.perception.dataset_sample import read_dataset_sample
+
+        sample = read_dataset_sample(args.dataset, args.index)
+        image, camera, corners = sample.image, sample.camera, None
+    else:
+        import cv2
+
+        from twin.perception.camera_record import read_camera_file
+
+        camera = (read_camera_file(args.camera, args.photo_name, Path(args.image).name)
+                  if args.camera else None)
+        corners = _read_json_file(args.corners, "corners") if args.corners else None
+        if not Path(args.image).is_file():  # before OpenCV, which warns on stderr
+            raise TwinError(f"image not found: {args.image}")
+        image = cv2.imread(args.image, cv2.IMREAD_COLOR)
+        if image is None:
+            raise TwinError(f"cannot read the image {args.image}")
+        image = image[..., ::-1].copy()
     geometry = image_geometry(image, camera, corners)
     recognizer = Recognizer(args.models, device=args.device, decode=args.decode)
     turn = None if args.turn is None else args.turn == "w"
     reading = recognizer.read(image, geometry, previous=previous, turn=turn)
     out = reading.to_dict()
+    if sample is not None:
+        truth = sample.fen.split()[0]
+        out["sample"] = {"where": sample.where, "fen": sample.fen,
+                         "placement_matches": out["placement"] == truth}
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
@@ -274,6 +364,9 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     least = ", ".join(f"{s} {reading.recognition.square_probabilities[chess.parse_square(s)]:.3f}"
                       for s in out["least_certain"])
     lines.append(f"least certain squares: {least}")
+    if sample is not None:
+        verdict = "matches" if out["sample"]["placement_matches"] else "differs"
+        lines.append(f"stored    {sample.fen.split()[0]}  ({verdict}; {sample.where})")
     lines.append(f"time      {out['seconds']['total']:.3f} s")
     print("\n".join(lines))
     return 0

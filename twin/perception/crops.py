@@ -18,7 +18,7 @@ pixels for the same board.
 
 Every crop function takes an optional crop-window ``shift = (dx, dy)`` in squares, in the board
 frame: ``dx`` towards the h-file, ``dy`` towards rank 8 (up in the top view), as the shifted
-subset S of the real piece-square set needs (:mod:`twin.datagen.piece_square_protocol`). The
+subset S of the real piece-square set needs (:mod:`twin.core.piece_square_protocol`). The
 window moves by whole top-view pixels, :func:`shift_px` (a quarter square is 13 px, rounded half
 away from zero so that the four quarter shifts are equally long); the part of a window that
 leaves the top view is black, like the top view's own outside. The default ``(0, 0)`` cuts

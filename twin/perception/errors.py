@@ -18,3 +18,8 @@ class TrainingDataError(TwinError, ValueError):
 class PhotoSetError(TwinError, ValueError):
     """A photo folder that cannot be read: no photos, bad labels or cameras, a missing photo, no
     way to find the board in a photo."""
+
+
+class SampleError(TwinError, ValueError):
+    """A data-set sample that cannot be read for recognition: no data set or export in the
+    folder, an index out of range, a missing or damaged shard, a label file without its camera."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+import chess
 import cv2
 import numpy as np
 
@@ -217,6 +218,51 @@ class BoardImageGeometry:
             and np.all(p[:, 1] >= lo)
             and np.all(p[:, 1] <= hi_v)
         )
+
+    def squares_outside_image(self, width: int, height: int) -> list[int]:
+        """Return the squares (python-chess indices) whose centre lies outside the image.
+
+        A square's centre is the mean of its four corners. Every square counts as outside when
+        the board is (partly) behind the camera.
+        """
+        if not self.all_in_front:
+            return list(range(64))
+        centres = np.asarray(self.squares_px, dtype=float).mean(axis=1)  # (64, 2)
+        inside = (np.all(np.isfinite(centres), axis=1)
+                  & (centres[:, 0] >= -0.5) & (centres[:, 0] <= width - 0.5)
+                  & (centres[:, 1] >= -0.5) & (centres[:, 1] <= height - 0.5))
+        return [int(sq) for sq in np.flatnonzero(~inside)]
+
+
+def require_squares_in_image(geometry: BoardImageGeometry, width: int, height: int,
+                             where: str) -> BoardImageGeometry:
+    """Return the geometry if every square's centre lies inside a width x height image.
+
+    A square whose centre is outside the image has no pixels of its own to classify: its crop
+    would be black or another square's, and a reading of it garbage.
+
+    Args:
+        geometry: The board in the image.
+        width, height: The image size in pixels.
+        where: Where the geometry came from (``"--corners"``, ``"the camera's board pose"``),
+            for the message.
+
+    Raises:
+        twin.errors.BoardNotInViewError: The board is behind the camera, or some squares lie
+            outside the image (the message counts them and gives the playing-area corners).
+    """
+    if not geometry.all_in_front:
+        raise BoardNotInViewError(f"{where}: the board is (partly) behind the camera")
+    outside = geometry.squares_outside_image(width, height)
+    if outside:
+        names = ", ".join(chess.square_name(sq) for sq in outside[:4])
+        more = ", ..." if len(outside) > 4 else ""
+        corners = ", ".join(f"{n} ({x:.0f}, {y:.0f})" for n, (x, y) in
+                            zip(("a1", "h1", "h8", "a8"), np.asarray(geometry.corners_px, float)))
+        raise BoardNotInViewError(
+            f"{where}: {len(outside)} of 64 squares ({names}{more}) lie outside the "
+            f"{width}x{height} image; the playing-area corners are at {corners} px")
+    return geometry
 
 
 def project_board(fit_or_pose, K: np.ndarray, T_world_cam: np.ndarray) -> BoardImageGeometry:

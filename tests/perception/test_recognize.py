@@ -1,23 +1,15 @@
-"""Recognition: the two-step outcomes as wired by the recognizer, labelled corners, and the
-``twin recognize`` command end to end on an image whose classifiers were fitted to it.
+"""Recognition (twin.perception.recognize): the two-step outcomes as wired by the recognizer, and
+the models folder. (The ``twin recognize`` command: test_perception_commands.py.)
 """
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import chess
-import cv2
 import numpy as np
 import pytest
 
-from twin import config
-from twin.cli import main
-from twin.core.transforms import look_at_opencv
-from twin.perception import legality
 from twin.core.piece_classes import PIECE_CLASSES
-from twin.perception.projection import geometry_from_corners, project_board
+from twin.perception import legality
 from twin.perception.recognize import Recognizer, find_checkpoint
 
 
@@ -142,18 +134,6 @@ def test_promotion_and_en_passant_are_explained(monkeypatch):
         assert isinstance(reading.move, legality.MoveFound) and reading.move.san.startswith(san[:4])
 
 
-def test_geometry_from_corners_matches_the_projection():
-    K = np.array([[900.0, 0, 640], [0, 900, 360], [0, 0, 1]])
-    T = look_at_opencv(np.array([0.05, 0.1, 0.6]), np.array([0.0, 0.4, 0.0]))
-    pose = config.BoardPose(x=0.0, y=0.4, yaw=0.1)
-    truth = project_board(pose, K, T)
-    mine = geometry_from_corners(truth.corners_px)
-    np.testing.assert_allclose(mine.grid_px, truth.grid_px, atol=1e-6)
-    np.testing.assert_allclose(mine.squares_px, truth.squares_px, atol=1e-6)
-    with pytest.raises(ValueError):
-        geometry_from_corners(np.zeros((3, 2)))
-
-
 def test_missing_models_are_named(tmp_path):
     from twin.perception.errors import CheckpointError
 
@@ -161,60 +141,3 @@ def test_missing_models_are_named(tmp_path):
         find_checkpoint(tmp_path, "occupancy")
     with pytest.raises(CheckpointError):
         Recognizer(tmp_path)
-
-
-@pytest.mark.slow
-def test_recognize_command_reads_the_image_its_models_were_fitted_to(tmp_path, capsys):
-    """Classifiers fitted to one rendered image read it back exactly through the command: the
-    recognizer cuts the very crops the data set's reader cut for training."""
-    from twin.datagen.reader import SyntheticDataset
-    from twin.datagen.run import generate
-    from twin.datagen.settings import GenerationConfig
-    from twin.perception.tasks import get_task
-    from twin.train.data import ArrayChunks, sample_crops
-    from twin.train.trainer import TrainConfig, Trainer
-
-    folder = tmp_path / "ds"
-    generate(folder, GenerationConfig(positions=1, seed=21, width=640, height=360, shard_size=1),
-             workers=0, progress=False)
-    with SyntheticDataset(folder) as ds:
-        sample = ds[0]
-        image = sample.image()
-        models = tmp_path / "models"
-        for task, hw, epochs in (("occupancy", (32, 32), 25), ("piece", (64, 32), 40)):
-            arrays = sample_crops(sample, get_task(task), hw)
-            cfg = TrainConfig(task=task, arch="small_cnn", epochs_all=epochs, lr_all=3e-3,
-                              batch_size=16, augment=False, input_hw_fixed=list(hw))
-            Trainer(cfg, models / task, ArrayChunks(arrays), arrays, progress=False).run()
-        png = tmp_path / "image.png"
-        cv2.imwrite(str(png), image[..., ::-1])
-        camera = {"K": np.asarray(sample.K).tolist(),
-                  "T_world_cam": np.asarray(sample.T_world_cam).tolist(),
-                  "board_pose": [float(v) for v in sample.board_pose]}
-        (tmp_path / "camera.json").write_text(json.dumps(camera))
-        (tmp_path / "corners.json").write_text(json.dumps(np.asarray(sample.corners_px).tolist()))
-        truth = chess.Board(sample.fen)
-
-    assert main(["recognize", "--image", str(png), "--camera", str(tmp_path / "camera.json"),
-                 "--models", str(models), "--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["placement"] == truth.board_fen()
-    assert len(out["squares"]) == 64 and out["seconds"]["total"] > 0
-
-    assert main(["recognize", "--image", str(png), "--corners", str(tmp_path / "corners.json"),
-                 "--models", str(models), "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["placement"] == truth.board_fen()
-
-    (tmp_path / "k.json").write_text(json.dumps({"K": camera["K"]}))  # markers route
-    code = main(["recognize", "--image", str(png), "--camera", str(tmp_path / "k.json"),
-                 "--models", str(models), "--json"])
-    captured = capsys.readouterr()
-    assert code == 0, captured.err  # the board fitted to the markers reads the same position
-    assert json.loads(captured.out)["placement"] == truth.board_fen()
-
-    assert main(["recognize", "--image", str(tmp_path / "none.png"), "--camera",
-                 str(tmp_path / "camera.json"), "--models", str(models)]) == 2
-    assert "cannot read the image" in capsys.readouterr().err
-    assert main(["recognize", "--image", str(png), "--camera", str(tmp_path / "camera.json"),
-                 "--models", str(tmp_path)]) == 2
-    assert "checkpoint" in capsys.readouterr().err

@@ -1,141 +1,18 @@
-"""Board localization on synthetic hover images: detect -> marker pose -> world -> fit."""
+"""Board localization (twin.perception.localize) on synthetic hover images: marker pose ->
+world -> fit, capture averaging, the checks on missing or inconsistent markers, hand-eye error."""
 
 from __future__ import annotations
 
 import math
 
-import cv2
 import numpy as np
 import pytest
 
+from hover_board import (INTRINSICS, K, MOVED, NOMINAL, board_texture, hover_camera, render,
+                         true_marker_centres)
 from twin import board_geometry, config
-from twin.core.transforms import look_at_opencv
 from twin.errors import BoardNotInViewError, InconsistentMarkersError, MarkersNotFoundError
-from twin.perception import localize, markers, projection
-
-INTRINSICS = config.CameraIntrinsics(width=1280, height=720)
-K = INTRINSICS.matrix()
-NOMINAL = config.BoardPose()
-MOVED = config.BoardPose(
-    x=NOMINAL.x + 0.02, y=NOMINAL.y - 0.015, yaw=math.radians(3.0), z=NOMINAL.z
-)
-
-# Synthetic top-view texture of the board on the table: 0.25 mm per texel, 0.6 m square.
-TEXEL = 0.00025
-HALF = 0.30
-TEXELS = int(round(2 * HALF / TEXEL))
-SUPERSAMPLE = 3
-
-
-def hover_camera(pose: config.BoardPose = NOMINAL, dx: float = 0.0) -> np.ndarray:
-    """Camera HOVER_CAMERA_HEIGHT above the nominal board centre, straight down, rank 8 up."""
-    eye = [pose.x + dx, pose.y, pose.z + config.HOVER_CAMERA_HEIGHT]
-    return look_at_opencv(eye, [pose.x + dx, pose.y, pose.z], up=(0.0, 1.0, 0.0))
-
-
-def _texel(x: float, y: float) -> tuple[int, int]:
-    """Board (x, y) -> (column, row) texel edge index (row 0 at +y)."""
-    return int(round((x + HALF) / TEXEL)), int(round((HALF - y) / TEXEL))
-
-
-def board_texture(skip: tuple[int, ...] = (), offsets: dict | None = None) -> np.ndarray:
-    """Gray top view: table, white board border, checkered squares, the four markers."""
-    offsets = offsets or {}
-    tex = np.full((TEXELS, TEXELS), 110, np.uint8)
-    b = config.BOARD_SIZE / 2
-    c0, r0 = _texel(-b, b)
-    c1, r1 = _texel(b, -b)
-    tex[r0:r1, c0:c1] = 235
-    grid = board_geometry.grid_points_board()
-    for f in range(8):
-        for r in range(8):
-            if (f + r) % 2 == 0:  # a1 is dark
-                ca, ra = _texel(*grid[f, r + 1])
-                cb, rb = _texel(*grid[f + 1, r])
-                tex[ra:rb, ca:cb] = 60
-    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, config.ARUCO_DICT))
-    side = int(round(config.MARKER_SIZE / TEXEL))
-    for mid, centre in board_geometry.marker_centres_board().items():
-        if mid in skip:
-            continue
-        centre = centre + np.asarray(offsets.get(mid, (0.0, 0.0)))
-        col, row = _texel(centre[0] - config.MARKER_SIZE / 2, centre[1] + config.MARKER_SIZE / 2)
-        tex[row : row + side, col : col + side] = cv2.aruco.generateImageMarker(
-            dictionary, mid, side, borderBits=1
-        )
-    return tex
-
-
-_TEXTURE = board_texture()
-
-
-def render(
-    pose: config.BoardPose, T_world_cam: np.ndarray, texture: np.ndarray = _TEXTURE
-) -> np.ndarray:
-    """Warp the texture into the camera (supersampled, area-averaged), as RGB."""
-    uv = np.array([[0, 0], [TEXELS - 1, 0], [TEXELS - 1, TEXELS - 1], [0, TEXELS - 1]], float)
-    xy = np.column_stack([-HALF + (uv[:, 0] + 0.5) * TEXEL, HALF - (uv[:, 1] + 0.5) * TEXEL])
-    px = projection.project_points(board_geometry.board_to_world(xy, pose), K, T_world_cam)
-    px_big = px * SUPERSAMPLE + (SUPERSAMPLE - 1) / 2
-    H = cv2.getPerspectiveTransform(uv.astype(np.float32), px_big.astype(np.float32))
-    w, h = INTRINSICS.width, INTRINSICS.height
-    big = cv2.warpPerspective(
-        texture, H, (w * SUPERSAMPLE, h * SUPERSAMPLE), flags=cv2.INTER_LINEAR, borderValue=90
-    )
-    gray = cv2.resize(big, (w, h), interpolation=cv2.INTER_AREA)
-    return np.repeat(gray[..., None], 3, axis=2)
-
-
-def true_marker_centres(pose: config.BoardPose) -> dict[int, np.ndarray]:
-    return {
-        mid: board_geometry.board_to_world(c, pose)
-        for mid, c in board_geometry.marker_centres_board().items()
-    }
-
-
-@pytest.mark.parametrize("pose", [NOMINAL, MOVED], ids=["nominal", "moved"])
-def test_detected_ids_and_corners_match_projection(pose):
-    T = hover_camera()
-    detections = markers.detect_markers(render(pose, T))
-    assert sorted(detections) == sorted(config.MARKER_IDS.values())
-    truth = projection.project_board(pose, K, T).markers_px
-    for mid, corners in detections.items():
-        assert corners.shape == (4, 2)
-        assert np.abs(corners - truth[mid]).max() < 1.0
-        assert np.abs(corners - truth[mid]).max() < 0.1  # with the edge refinement
-
-
-def test_opencv_corners_without_edge_refinement_are_near():
-    T = hover_camera()
-    raw = markers.detect_markers(render(MOVED, T), refine_edges=False)
-    truth = projection.project_board(MOVED, K, T).markers_px
-    assert sorted(raw) == sorted(config.MARKER_IDS.values())
-    for mid, corners in raw.items():
-        assert np.abs(corners - truth[mid]).max() < 2.0
-
-
-def test_detect_accepts_gray_and_drops_foreign_ids():
-    T = hover_camera()
-    img = render(NOMINAL, T)[..., 0].copy()
-    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, config.ARUCO_DICT))
-    img[300:360, 600:660] = 255
-    img[310:350, 610:650] = cv2.aruco.generateImageMarker(dictionary, 17, 40, borderBits=1)
-    assert sorted(markers.detect_markers(img)) == [1, 2, 3, 4]
-
-
-def test_marker_pose_recovers_centre_and_object_points_order():
-    T = hover_camera()
-    pose = NOMINAL
-    world = board_geometry.board_to_world(board_geometry.marker_corners_board(1), pose)
-    corners_px = projection.project_points(world, K, T)
-    rvec, tvec = markers.marker_pose(corners_px, K)
-    centre_world = projection.camera_to_world(tvec, T)
-    assert np.allclose(centre_world, true_marker_centres(pose)[1], atol=1e-6)
-    corners3d = markers.marker_corners_in_world({1: corners_px}, K, T)[1]
-    assert np.allclose(corners3d, world, atol=1e-6)
-    obj = markers.marker_object_points()
-    h = config.MARKER_SIZE / 2
-    assert np.allclose(obj, [[-h, h, 0], [h, h, 0], [h, -h, 0], [-h, -h, 0]])
+from twin.perception import localize, markers
 
 
 @pytest.mark.parametrize("pose", [NOMINAL, MOVED], ids=["nominal", "moved"])

@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from twin import board_geometry, config
 from twin.core import transforms
+from twin.errors import BoardNotInViewError
 from twin.perception import projection
 
 INTRINSICS = config.CameraIntrinsics(width=1280, height=720)
@@ -181,3 +182,48 @@ def test_mujoco_camera_round_trip():
     assert np.allclose(back_pos, xpos) and np.allclose(back_mat, R)
     # The MuJoCo camera's -z axis is the optical axis.
     assert np.allclose(T[:3, 2], -R[:, 2])
+
+
+def test_geometry_from_corners_matches_the_projection():
+    K = np.array([[900.0, 0, 640], [0, 900, 360], [0, 0, 1]])
+    T = transforms.look_at_opencv(np.array([0.05, 0.1, 0.6]), np.array([0.0, 0.4, 0.0]))
+    pose = config.BoardPose(x=0.0, y=0.4, yaw=0.1)
+    truth = projection.project_board(pose, K, T)
+    mine = projection.geometry_from_corners(truth.corners_px)
+    np.testing.assert_allclose(mine.grid_px, truth.grid_px, atol=1e-6)
+    np.testing.assert_allclose(mine.squares_px, truth.squares_px, atol=1e-6)
+    with pytest.raises(ValueError):
+        projection.geometry_from_corners(np.zeros((3, 2)))
+
+
+def test_squares_outside_the_image_are_counted_by_their_centres():
+    geo = projection.project_board(POSE, K, ready())
+    assert geo.inside_image(INTRINSICS.width, INTRINSICS.height)
+    assert geo.squares_outside_image(INTRINSICS.width, INTRINSICS.height) == []
+    assert projection.require_squares_in_image(geo, INTRINSICS.width, INTRINSICS.height,
+                                               "here") is geo
+    # Crop the image's width at the e-file's centre line: files e-h (32 squares) fall outside.
+    centres_x = geo.squares_px.mean(axis=1)[:, 0]
+    files = np.array([chess.square_file(sq) for sq in chess.SQUARES])
+    cut = int(np.floor(centres_x[files == 4].min()))
+    assert centres_x[files == 3].max() < cut - 0.5  # the two files' centres apart in the image
+    outside = geo.squares_outside_image(cut, INTRINSICS.height)
+    assert sorted(chess.square_file(sq) for sq in outside) == sorted([4, 5, 6, 7] * 8)
+    with pytest.raises(BoardNotInViewError,
+                       match=rf"^--corners: 32 of 64 squares \(e1, f1, g1, h1, \.\.\.\) lie "
+                             rf"outside the {cut}x{INTRINSICS.height} image; the playing-area "
+                             rf"corners are at a1 \("):
+        projection.require_squares_in_image(geo, cut, INTRINSICS.height, "--corners")
+
+
+def test_corners_far_outside_or_a_board_behind_the_camera_are_refused():
+    far = projection.geometry_from_corners(np.array([[-5000.0, 9000], [8000, 9000], [8000, -4000],
+                                                     [-5000, -4000]]))
+    assert len(far.squares_outside_image(INTRINSICS.width, INTRINSICS.height)) > 48
+    with pytest.raises(BoardNotInViewError, match="lie outside the 1280x720 image"):
+        projection.require_squares_in_image(far, INTRINSICS.width, INTRINSICS.height, "--corners")
+    behind = projection.project_board(
+        config.BoardPose(), K, transforms.look_at_opencv([0, 0.4, 0.6], [0, 0.4, 1.2], up=(0, 1, 0)))
+    assert behind.squares_outside_image(INTRINSICS.width, INTRINSICS.height) == list(range(64))
+    with pytest.raises(BoardNotInViewError, match="behind the camera"):
+        projection.require_squares_in_image(behind, INTRINSICS.width, INTRINSICS.height, "pose")
