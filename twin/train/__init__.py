@@ -6,7 +6,9 @@ phase 1), :mod:`~twin.train.transforms` (Table B1 augmentation, input sizes),
 (two-phase loop, resume), :mod:`~twin.train.cpu` (whether bf16 autocast pays on this CPU),
 :mod:`~twin.train.checkpoint` (writing state dict + JSON),
 :mod:`~twin.train.evaluate` (accuracy, confusion matrix), :mod:`~twin.train.finetune` (the
-supplement's protocol), :mod:`~twin.train.commands` (``twin train``, ``twin finetune``).
+supplement's protocol), :mod:`~twin.train.options` (the commands' options, checked before torch
+loads; ``--resume`` against the saved run), :mod:`~twin.train.commands` (``twin train``,
+``twin finetune``).
 
 What inference needs lives in :mod:`twin.perception`, below training: the tasks
 (:mod:`~twin.perception.tasks`), the architectures by name (:mod:`~twin.perception.networks`),

@@ -1,4 +1,9 @@
-"""``twin train`` and ``twin finetune``: the classifiers' command lines (torch imported lazily)."""
+"""``twin train`` and ``twin finetune``: the classifiers' command lines.
+
+Every option is checked (:mod:`twin.train.options`) before torch is imported: argument errors,
+missing input folders, an output folder that cannot be written and a ``--resume`` whose options
+differ from the saved run's are reported at once, as one line.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +13,11 @@ from pathlib import Path
 
 from twin.arguments import positive_int
 from twin.errors import TwinError
+from twin.perception.errors import CheckpointError
 
 
 def _epochs(text: str) -> tuple[int, int]:
-    from twin.train.trainer import parse_epochs
+    from twin.train.options import parse_epochs
 
     try:
         return parse_epochs(text)
@@ -19,21 +25,27 @@ def _epochs(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder of the run")
-    p.add_argument("--epochs", type=_epochs, required=True, metavar="HEAD+ALL",
+def _common(p: argparse.ArgumentParser, resumed: str, epochs_required: bool) -> None:
+    # Options default to None here, so that --resume can tell those given from those not given;
+    # the defaults the help names are filled in by the command (train: twin.train.options).
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder of the run (checked writable before anything starts)")
+    p.add_argument("--epochs", type=_epochs, default=None, required=epochs_required,
+                   metavar="HEAD+ALL",
                    help="epochs of phase 1 (head only) and phase 2 (all weights), e.g. 500+500")
-    p.add_argument("--lr-head", type=float, default=1e-3, help="phase 1 learning rate (1e-3)")
-    p.add_argument("--lr-all", type=float, default=1e-4, help="phase 2 learning rate (1e-4)")
-    p.add_argument("--batch-size", type=positive_int, default=32, metavar="N")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--amp", action="store_true",
+    p.add_argument("--lr-head", type=float, default=None, help="phase 1 learning rate (1e-3)")
+    p.add_argument("--lr-all", type=float, default=None, help="phase 2 learning rate (1e-4)")
+    p.add_argument("--batch-size", type=positive_int, default=None, metavar="N",
+                   help="crops per step (32)")
+    p.add_argument("--seed", type=int, default=None, help="seed of every random draw (0)")
+    p.add_argument("--amp", action="store_true", default=None,
                    help="bf16 autocast (faster on GPUs and on CPUs with AMX or AVX512-BF16; "
                         "slower on others, where a warning says so)")
-    p.add_argument("--cosine", action="store_true",
+    p.add_argument("--cosine", action="store_true", default=None,
                    help="decay each phase's learning rate along a half cosine (default: constant)")
-    p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
-    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--device", choices=("auto", "cpu", "cuda"), default=None,
+                   help="where to train (auto)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out; " + resumed)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
 
@@ -46,10 +58,13 @@ def register(subparsers) -> None:
         "train", help="train an occupancy or piece classifier on a synthetic data set",
         description="Train a classifier on a data set made by 'twin datagen': crops streamed from "
         "its HDF5 shards, the Table B1 augmentation, two phases (head, then all), validation on "
-        "the val split each epoch, the best checkpoint kept in OUT/best. Resumable with --resume.")
-    p.add_argument("--data", required=True, metavar="DIR", help="data set folder")
-    p.add_argument("--task", required=True, choices=("occupancy", "piece"))
-    p.add_argument("--arch", required=True, choices=ARCHITECTURE_NAMES,
+        "the val split each epoch, the best checkpoint kept in OUT/best. Resumable with --resume: "
+        "--data, --task, --arch and --epochs are required for a new run only.")
+    p.add_argument("--data", metavar="DIR",
+                   help="data set folder (stored as an absolute path, so that the run can be "
+                        "resumed from any working directory)")
+    p.add_argument("--task", choices=("occupancy", "piece"))
+    p.add_argument("--arch", choices=ARCHITECTURE_NAMES,
                    help="paper: resnet34 (occupancy), inception_v3 (piece); fast: resnet18, "
                    "mobilenet_v3_small")
     p.add_argument("--pretrained", default=None, metavar="imagenet|FILE",
@@ -57,15 +72,16 @@ def register(subparsers) -> None:
                    "state-dict file (default: from scratch)")
     p.add_argument("--input-scale", type=float, default=None, metavar="S",
                    help="network input as a share of the crop size (default: the arch's)")
-    p.add_argument("--chunk-images", type=positive_int, default=64, metavar="N",
+    p.add_argument("--chunk-images", type=positive_int, default=None, metavar="N",
                    help="images decoded per chunk; the unit of resume (default 64)")
-    p.add_argument("--cache", action="store_true",
+    p.add_argument("--cache", action="store_true", default=None,
                    help="keep the training crops in memory after the first epoch (if RAM allows)")
     p.add_argument("--max-train", type=positive_int, default=None, metavar="N",
                    help="use only the first N training images")
     p.add_argument("--max-val", type=positive_int, default=None, metavar="N",
                    help="use only the first N validation images")
-    _common(p)
+    _common(p, "the options not given are the saved run's, and one given with another value "
+               "than the saved one is refused", epochs_required=False)
     p.set_defaults(func=_cmd_train)
 
     f = subparsers.add_parser(
@@ -80,7 +96,7 @@ def register(subparsers) -> None:
     f.add_argument("--train-set", choices=("d", "d+r", "d+rr"), default="d")
     f.add_argument("--game", default=None, metavar="DIR",
                    help="game set folder (twin datagen game) to test on as well")
-    _common(f)
+    _common(f, "give it the run's own options", epochs_required=True)
     f.set_defaults(func=_cmd_finetune)
 
 
@@ -92,19 +108,12 @@ def _print(summary: dict, as_json: bool, lines: list[str]) -> None:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from twin.train.trainer import CONFIG_FILE, TrainConfig, train_on_dataset
+    from twin.train.options import train_config_dict
 
-    head, all_ = args.epochs
-    cfg = TrainConfig(task=args.task, arch=args.arch, epochs_head=head, epochs_all=all_,
-                      lr_head=args.lr_head, lr_all=args.lr_all, batch_size=args.batch_size,
-                      input_scale=args.input_scale, pretrained=args.pretrained, seed=args.seed,
-                      chunk_images=args.chunk_images, amp=args.amp, device=args.device,
-                      cosine=args.cosine, cache=args.cache,
-                      notes={"data": str(args.data), "max_train": args.max_train,
-                             "max_val": args.max_val})
-    saved = Path(args.out) / CONFIG_FILE
-    if args.resume and saved.is_file():
-        cfg = TrainConfig.from_dict(json.loads(saved.read_text()))
+    settings = train_config_dict(args)  # every check before torch is imported
+    from twin.train.trainer import TrainConfig, train_on_dataset
+
+    cfg = TrainConfig.from_dict(settings)
     summary = train_on_dataset(cfg, args.out, resume=args.resume, progress=not args.no_progress)
     best = summary["best"]
     _print(summary, args.json, [
@@ -115,13 +124,24 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_finetune(args: argparse.Namespace) -> int:
+    from twin.train.options import TRAIN_OPTIONS, check_input_folder, check_output_folder
+
+    check_output_folder(args.out)  # every check before torch is imported
+    check_input_folder(args.data, "--data")
+    if args.game is not None:
+        check_input_folder(args.game, "--game")
+    if not Path(args.base).exists():
+        raise CheckpointError(f"--base {args.base}: not a checkpoint (no such folder)")
     from twin.train.finetune import finetune
 
+    # The options not given take twin train's defaults.
+    given = {key: getattr(args, key) for _, key, _ in TRAIN_OPTIONS if hasattr(args, key)}
+    common = {key: default if given.get(key) is None else given[key]
+              for _, key, default in TRAIN_OPTIONS
+              if key in ("seed", "batch_size", "lr_head", "lr_all", "amp", "cosine", "device")}
     r = finetune(args.data, args.base, args.out, key_squares=args.key_squares,
-                 train_set=args.train_set, epochs=args.epochs, game=args.game, seed=args.seed,
-                 batch_size=args.batch_size, lr_head=args.lr_head, lr_all=args.lr_all,
-                 amp=args.amp, cosine=args.cosine, device=args.device, resume=args.resume,
-                 progress=not args.no_progress)
+                 train_set=args.train_set, epochs=args.epochs, game=args.game, **common,
+                 resume=args.resume, progress=not args.no_progress)
     acc = lambda k: "-" if not r.get(k) else f"{r[k]['accuracy']:.4%}"  # noqa: E731
     _print(r, args.json, [
         f"fine-tuned {r['task']} {r['arch']} on {r['key_squares']} key squares, set {r['train_set']}, "

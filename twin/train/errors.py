@@ -10,3 +10,8 @@ class PretrainedWeightsError(TwinError, OSError):
 
 class TrainingDivergedError(TwinError, ArithmeticError):
     """The training loss became NaN or infinite (the run's last saved state is kept)."""
+
+
+class TrainOptionError(TwinError, ValueError):
+    """Options of ``twin train`` that cannot make a run: a required one missing, a run already in
+    the output folder, nothing to resume, or a resumed run given a setting other than its own."""

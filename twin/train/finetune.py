@@ -28,6 +28,7 @@ from twin.perception.network_input import prepare_crops
 from twin.perception.tasks import get_task
 from twin.train.data import ArrayChunks, CropArrays
 from twin.train.evaluate import draw_confusion, evaluate
+from twin.train.options import check_output_folder
 from twin.train.trainer import TrainConfig, Trainer
 
 __all__ = ["for_task", "photo_arrays", "finetune"]
@@ -91,11 +92,13 @@ def finetune(data: str | os.PathLike, base: str | os.PathLike, out: str | os.Pat
         confusion matrices, training history.
 
     Raises:
+        twin.errors.OutputError: ``out`` cannot be written (checked before anything is read).
         TrainingDataError: No training sub-image found in the folder.
         twin.perception.errors.CheckpointError: An unusable base checkpoint.
     """
     from twin.perception.photo_set import PhotoSet
 
+    check_output_folder(out)
     model, meta = load_checkpoint(base)
     task = meta["task"]
     classes = tuple(meta["classes"])

@@ -43,32 +43,13 @@ from twin.train.cpu import amp_advice
 from twin.train.data import CropArrays, Prefetcher, SyntheticChunks, load_split
 from twin.train.errors import TrainingDivergedError
 from twin.train.evaluate import draw_confusion, evaluate
+from twin.train.options import CONFIG_FILE, STATE_FILE, check_output_folder, parse_epochs
 from twin.train.transforms import TABLE_B1, augment, input_size
 
-__all__ = ["TrainConfig", "parse_epochs", "Trainer", "train", "train_on_dataset", "STATE_FILE"]
+__all__ = ["TrainConfig", "parse_epochs", "Trainer", "train", "train_on_dataset", "STATE_FILE",
+           "CONFIG_FILE"]
 
-STATE_FILE = "state.pt"
-CONFIG_FILE = "config.json"
 METRICS_FILE = "metrics.json"
-
-
-def parse_epochs(text: str) -> tuple[int, int]:
-    """Parse ``"HEAD+ALL"`` (e.g. ``"500+500"``) or ``"N"`` (all weights only).
-
-    Raises:
-        TrainingDataError: Not two non-negative integers, or no epoch at all.
-    """
-    parts = str(text).split("+")
-    try:
-        values = [int(p) for p in parts]
-    except ValueError:
-        values = []
-    if len(parts) == 1 and values:
-        values = [0, values[0]]
-    if len(values) != 2 or min(values) < 0 or sum(values) == 0:
-        raise TrainingDataError(f"epochs must be HEAD+ALL, two non-negative integers with at "
-                                f"least one epoch (e.g. 500+500), got {text!r}")
-    return values[0], values[1]
 
 
 @dataclass
@@ -193,6 +174,7 @@ class Trainer:
             to stop a run as a kill would).
 
     Raises:
+        OutputError: ``out`` cannot be written (checked before anything else).
         CheckpointError: ``out`` already holds a run and ``resume`` is false, or its state is
             unreadable.
     """
@@ -201,7 +183,7 @@ class Trainer:
                  val: CropArrays | None = None, base_model: nn.Module | None = None,
                  resume: bool = False, progress: bool = True,
                  after_chunk: Callable[[int, int], None] | None = None):
-        self.cfg, self.out = cfg, Path(out)
+        self.cfg, self.out = cfg, check_output_folder(out)
         self.task = get_task(cfg.task)
         self.chunks, self.val = train_chunks, val
         self.progress, self.after_chunk = progress, after_chunk
@@ -410,9 +392,12 @@ def train_on_dataset(cfg: TrainConfig, out: str | os.PathLike, *, resume: bool =
     The folder and the image limits are the run's notes: ``data``, and optionally ``max_train``
     and ``max_val`` (the first images of each split).
 
+    The output folder is checked writable before the data set is opened.
+
     Returns:
         The :class:`Trainer` summary.
     """
+    check_output_folder(out)
     notes = cfg.notes
     if "data" not in notes:
         raise TrainingDataError("the run's notes name no data set folder ('data')")
