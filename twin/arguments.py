@@ -62,6 +62,23 @@ def check_writable(path: str | os.PathLike) -> None:
         raise OutputError(f"cannot write {out}: {existing} is not a writable directory")
 
 
+def check_writable_dir(path: str | os.PathLike) -> None:
+    """Fail before the expensive work if an output folder cannot be created or written into.
+
+    Raises:
+        OutputError: If ``path`` is a file, or its nearest existing parent (itself, if it
+            exists) is not a writable folder.
+    """
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"cannot write into {out}: it is a file, not a folder")
+    existing = out
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise OutputError(f"cannot write into {out}: {existing} is not a writable folder")
+
+
 def write_json(path: str | os.PathLike, record: dict) -> None:
     """Write a JSON report (indented, final newline), creating the parent folder.
 

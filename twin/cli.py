@@ -5,13 +5,16 @@ live beside what they drive (``twin/<package>/commands.py``) and take their argu
 from :mod:`twin.arguments`, never from here.
 
 Every error a user can cause is a :class:`twin.errors.TwinError`; it is printed on one line,
-``twin: error: ...``, and the command exits with status 2, without a traceback.
+``twin: error: ...``, and the command exits with status 2, without a traceback. A reader that
+closes the pipe early (``twin datagen inspect DIR | head``) ends the command quietly with status
+141, as a shell reports a tool that SIGPIPE ended (128 + 13), and no traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -19,6 +22,9 @@ from twin.errors import TwinError
 
 #: Exit status of a command that failed on bad input.
 EXIT_ERROR = 2
+#: Exit status when the reader of standard output closed it early (128 + SIGPIPE, as a shell
+#: reports ``seq 100000 | head -1`` under ``set -o pipefail``).
+EXIT_BROKEN_PIPE = 141
 #: Modules that add subcommands: each has ``register(subparsers)``, which adds its parsers with
 #: ``set_defaults(func=...)``; a func takes the parsed args and returns the exit status. They
 #: must import MuJoCo, torch and the like lazily, inside their funcs. A module whose package is
@@ -58,6 +64,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
+    try:
+        try:
+            return _run(argv)
+        finally:
+            sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+    except BrokenPipeError:
+        # The Python documentation's recipe (signal docs, "Note on SIGPIPE"): point stdout at
+        # devnull, so that the interpreter's last flush of what is still buffered succeeds.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+        return EXIT_BROKEN_PIPE
+
+
+def _run(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

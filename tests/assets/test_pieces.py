@@ -1,10 +1,9 @@
-"""Tests of the generated Staunton pieces' meshes (twin.assets.pieces), against their shape."""
+"""Tests of twin.assets.pieces: the Staunton pieces' meshes, their size, cache and materials."""
 
 from __future__ import annotations
 
 import hashlib
 import itertools
-import math
 import subprocess
 import sys
 import time
@@ -14,28 +13,16 @@ import chess
 import numpy as np
 import pytest
 import trimesh
-from shapely.geometry import MultiLineString, Polygon
-from shapely.ops import polygonize, unary_union
 
 from twin.assets import pieces
 from twin.config import GRIPPER_OPEN_WIDTH, PIECE_DIMENSIONS
 from twin.core import piece_shapes
-from twin.core.piece_collision import piece_collision
+
+from mesh_sections import section as _section
 
 ALL = [chess.PAWN, chess.KNIGHT, chess.BISHOP, chess.ROOK, chess.QUEEN, chess.KING]
 MM = 1e-3
 REPO = Path(__file__).resolve().parents[2]
-
-
-def _section(mesh: trimesh.Trimesh, z: float) -> tuple[np.ndarray, list[Polygon]]:
-    """Cut the mesh at height z: the segment end points (n, 2) and the closed polygons."""
-    segments = trimesh.intersections.mesh_plane(
-        mesh, plane_normal=(0, 0, 1), plane_origin=(0, 0, z)
-    )
-    assert len(segments), f"no section at z={z}"
-    xy = segments[:, :, :2]
-    polygons = list(polygonize(MultiLineString([tuple(map(tuple, s)) for s in np.round(xy, 12)])))
-    return xy.reshape(-1, 2), polygons
 
 
 def _digest(mesh: trimesh.Trimesh) -> str:
@@ -123,59 +110,14 @@ def test_build_is_fast():
     assert time.perf_counter() - start < 2.0
 
 
-def test_knight_is_not_rotationally_symmetric_and_faces_plus_y():
-    height, _ = PIECE_DIMENSIONS[chess.KNIGHT]
-    mesh = pieces.piece_mesh(chess.KNIGHT)
-    head = mesh.vertices[mesh.vertices[:, 2] > 0.5 * height]
-    extent = np.ptp(head, axis=0)
-    assert extent[1] - extent[0] > 3 * MM
-    # The nose (the farthest point forward) is on +y, farther out than the back of the head.
-    assert head[:, 1].max() > -head[:, 1].min() + 2 * MM
-    assert mesh.center_mass[1] > 0.3 * MM
-    assert abs(mesh.center_mass[0]) < 1e-5
 
 
-def test_king_cross_lies_in_xz_plane():
-    height, _ = PIECE_DIMENSIONS[chess.KING]
-    mesh = pieces.piece_mesh(chess.KING)
-    cross = mesh.vertices[mesh.vertices[:, 2] > 0.9 * height]
-    extent = np.ptp(cross, axis=0)
-    assert extent[0] - extent[1] > 3 * MM
-    assert cross[:, 2].max() == pytest.approx(height, abs=1e-6)
 
 
-def test_rook_has_battlements():
-    height, _ = PIECE_DIMENSIONS[chess.ROOK]
-    mesh = pieces.piece_mesh(chess.ROOK)
-    z = height - 0.5 * piece_shapes.ROOK_NOTCH_DEPTH * height
-    _, merlons = _section(mesh, z)
-    assert len(merlons) == piece_shapes.ROOK_NOTCH_COUNT
-    # Below the notches the wall is a full ring.
-    _, ring = _section(mesh, height - 1.2 * piece_shapes.ROOK_NOTCH_DEPTH * height)
-    full = unary_union(ring)
-    assert sum(p.area for p in merlons) < 0.85 * full.area
 
 
-def test_bishop_slit_breaks_symmetry():
-    height, _ = PIECE_DIMENSIONS[chess.BISHOP]
-    mesh = pieces.piece_mesh(chess.BISHOP)
-    _, polys = _section(mesh, piece_shapes.BISHOP_SLIT_Z * height)
-    shape = unary_union(polys)
-    assert shape.convex_hull.area - shape.area > 2 * MM**2
-    # The slit is on the front (+y).
-    assert mesh.center_mass[1] < 0
 
 
-def test_queen_coronet():
-    height, width = PIECE_DIMENSIONS[chess.QUEEN]
-    mesh = pieces.piece_mesh(chess.QUEEN)
-    v = mesh.vertices
-    crown_r = piece_shapes.QUEEN_CROWN_RADIUS * width / 2
-    out = v[(np.hypot(v[:, 0], v[:, 1]) > crown_r + 0.3 * MM) & (v[:, 2] > 0.7 * height)]
-    step = 2 * math.pi / piece_shapes.QUEEN_CORONET_COUNT
-    sector = np.round(np.arctan2(out[:, 1], out[:, 0]) / step) % piece_shapes.QUEEN_CORONET_COUNT
-    sectors = np.unique(sector)
-    assert len(sectors) == piece_shapes.QUEEN_CORONET_COUNT
 
 
 @pytest.mark.parametrize("piece_type", ALL)
@@ -195,35 +137,6 @@ def test_grip_band_fits_gripper_and_matches_mesh(piece_type):
     assert band.z_low > piece_shapes.BASE_DISK_HEIGHT * PIECE_DIMENSIONS[piece_type][1]
 
 
-@pytest.mark.parametrize("piece_type", ALL)
-def test_collision_primitives(piece_type):
-    height, width = PIECE_DIMENSIONS[piece_type]
-    prims = piece_collision(piece_type)
-    band = piece_shapes.grip_band(piece_type)
-    lo, hi = pieces.piece_mesh(piece_type).bounds
-    assert len(prims) >= 3
-    for prim in prims:
-        assert prim.kind in {"cylinder", "box", "sphere", "capsule"}
-        assert len(prim.size) == 3 and len(prim.pos) == 3
-        assert all(s >= 0 for s in prim.size) and prim.size[0] > 0
-        p_lo, p_hi = prim.aabb()
-        assert np.all(p_lo >= lo - 0.5 * MM) and np.all(p_hi <= hi + 0.5 * MM)
-    base = prims[0]
-    assert base.kind == "cylinder"
-    assert base.size[0] == pytest.approx(width / 2)
-    assert base.pos[2] - base.size[1] == pytest.approx(0.0, abs=1e-12)
-    assert 1 * MM < 2 * base.size[1] < 6 * MM
-    stems = [
-        p
-        for p in prims
-        if p.kind == "cylinder"
-        and p.size[0] == pytest.approx(band.radius)
-        and p.pos[2] - p.size[1] == pytest.approx(band.z_low)
-        and p.pos[2] + p.size[1] == pytest.approx(band.z_high)
-    ]
-    assert len(stems) == 1
-    top = max(p.aabb()[1][2] for p in prims)
-    assert abs(top - height) < 5 * MM
 
 
 def test_pieces_are_distinguishable_by_volume():

@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import itertools
-import os
 import re
-from pathlib import Path
 
 import chess
-import chess.pgn
 import pytest
 
 from twin.errors import IllegalMoveError, MoveCodeError, TwinError
@@ -17,22 +14,6 @@ from twin.core.movecode import MoveCode, decode, encode, encode_uci
 from twin.core.plan import plan_move
 
 from playouts import CRAFTED_FENS, random_playout_positions
-
-
-def pgn_positions(directory: str, games: int = 20) -> list[chess.Board]:
-    """Return every position of the first games of fischer.pgn in a directory."""
-    positions = []
-    with open(Path(directory) / "fischer.pgn", encoding="utf-8", errors="replace") as handle:
-        for _ in range(games):
-            game = chess.pgn.read_game(handle)
-            if game is None:
-                break
-            board = game.board()
-            for move in game.mainline_moves():
-                positions.append(board.copy(stack=False))
-                board.push(move)
-            positions.append(board)
-    return positions
 
 
 def assert_round_trips(positions: list[chess.Board]) -> dict[str, int]:
@@ -63,13 +44,8 @@ def test_round_trip_random_playouts_and_crafted_positions() -> None:
     assert all(count > 0 for count in kinds.values()), kinds
 
 
-def test_round_trip_fischer_games() -> None:
-    directory = os.environ.get("CHESS_TWIN_DATA")
-    if not directory:
-        pytest.skip("CHESS_TWIN_DATA is not set")
-    if not (Path(directory) / "fischer.pgn").is_file():
-        pytest.skip(f"no fischer.pgn in CHESS_TWIN_DATA={directory}")
-    positions = pgn_positions(directory)
+def test_round_trip_fischer_games(fischer_positions) -> None:
+    positions = [board for game in fischer_positions for board in game]
     assert len(positions) > 500
     kinds = assert_round_trips(positions)
     assert kinds["capture"] > 0 and kinds["castling"] > 0

@@ -1,4 +1,4 @@
-"""Tests of twin.core.piece_shapes and twin.core.piece_collision: the pieces' pure geometry."""
+"""Tests of twin.core.piece_shapes: the pieces' proportions, grip bands and silhouette."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 
 from twin.config import PIECE_DIMENSIONS
 from twin.core import piece_shapes
-from twin.core.piece_collision import CollisionPrimitive, piece_collision
+from twin.core.piece_collision import piece_collision
 
 EPS = 1e-12
 
@@ -23,31 +23,8 @@ def test_the_grip_band_is_within_the_limits(piece_type: int) -> None:
     assert piece_shapes.base_top(width) < band.z_low < band.z_mid < band.z_high <= height / 2 + EPS
 
 
-@pytest.mark.parametrize("piece_type", chess.PIECE_TYPES)
-def test_collision_primitives_stay_inside_the_spec_height_and_base_width(piece_type: int) -> None:
-    height, width = PIECE_DIMENSIONS[piece_type]
-    prims = piece_collision(piece_type)
-    for prim in prims:
-        lo, hi = prim.aabb()
-        assert lo[2] >= -EPS and hi[2] <= height + EPS, prim
-        assert np.all(np.abs(lo[:2]) <= width / 2 + EPS) and np.all(hi[:2] <= width / 2 + EPS), prim
-    # Bottom first: the base disk of the full width on z = 0, then the stem, exactly the band.
-    base, stem = prims[:2]
-    assert base.kind == "cylinder" and base.size[0] == width / 2
-    assert base.pos[2] - base.size[1] == 0.0
-    band = piece_shapes.grip_band(piece_type)
-    assert stem.kind == "cylinder" and stem.size[0] == band.radius
-    assert stem.pos[2] - stem.size[1] == pytest.approx(band.z_low)
-    assert stem.pos[2] + stem.size[1] == pytest.approx(band.z_high)
-    # The top primitive reaches close to the piece's height.
-    assert height - max(p.aabb()[1][2] for p in prims) < 0.005
 
 
-def test_the_knights_head_box_faces_forward() -> None:
-    head = piece_collision(chess.KNIGHT)[-1]
-    assert head.kind == "box" and head.pos[1] > 0
-    assert head.size[0] == pytest.approx(piece_shapes.KNIGHT_HEAD_THICKNESS
-                                         * PIECE_DIMENSIONS[chess.KNIGHT][1] / 2)
 
 
 def test_the_knight_silhouette_spans_the_head_to_the_piece_height() -> None:
@@ -67,17 +44,6 @@ def test_chaikin_cuts_every_corner() -> None:
     np.testing.assert_allclose(cut[:2], [[0.25, 0.0], [0.75, 0.0]])
 
 
-def test_bounding_boxes_of_each_kind() -> None:
-    def box_of(kind: str, size: tuple) -> tuple:  # (min corner, max corner), flat
-        lo, hi = CollisionPrimitive(kind, size, (1.0, 2.0, 3.0)).aabb()
-        return tuple(lo) + tuple(hi)
-
-    assert box_of("box", (0.1, 0.2, 0.3)) == pytest.approx((0.9, 1.8, 2.7, 1.1, 2.2, 3.3))
-    assert box_of("cylinder", (0.1, 0.2, 0.0)) == pytest.approx((0.9, 1.9, 2.8, 1.1, 2.1, 3.2))
-    assert box_of("capsule", (0.1, 0.2, 0.0)) == pytest.approx((0.9, 1.9, 2.7, 1.1, 2.1, 3.3))
-    assert box_of("sphere", (0.1, 0.0, 0.0)) == pytest.approx((0.9, 1.9, 2.9, 1.1, 2.1, 3.1))
-    with pytest.raises(ValueError, match="unknown primitive kind"):
-        CollisionPrimitive("cone", (0.1, 0.1, 0.0), (0.0, 0.0, 0.0)).aabb()
 
 
 def test_names_and_bad_types() -> None:

@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import chess
-import chess.pgn
 import pytest
 
 from twin.errors import IllegalMoveError, PlanError, TwinError
@@ -148,22 +144,7 @@ def test_apply_steps_matches_python_chess_on_random_and_crafted_positions() -> N
     } <= shapes
 
 
-def test_apply_steps_matches_python_chess_on_fischer_games() -> None:
-    directory = os.environ.get("CHESS_TWIN_DATA")
-    if not directory:
-        pytest.skip("CHESS_TWIN_DATA is not set")
-    path = Path(directory) / "fischer.pgn"
-    if not path.is_file():
-        pytest.skip(f"no fischer.pgn in CHESS_TWIN_DATA={directory}")
-    positions = []
-    with open(path, encoding="utf-8", errors="replace") as handle:
-        for _ in range(20):
-            game = chess.pgn.read_game(handle)
-            if game is None:
-                break
-            board = game.board()
-            for move in game.mainline_moves():
-                positions.append(board.copy(stack=False))
-                board.push(move)
+def test_apply_steps_matches_python_chess_on_fischer_games(fischer_positions) -> None:
+    positions = [board for game in fischer_positions for board in game[:-1]]  # before each move
     assert len(positions) > 500
     assert_plans_reproduce_python_chess(positions)

@@ -1,27 +1,33 @@
 """``twin render`` and ``twin scene``: a position's scene, rendered to PNG or written as MJCF.
 
 ``render`` and ``scene`` draw any placement a FEN describes (it need not be reachable in a game).
-MuJoCo and the scene are imported inside the commands, after the arguments are checked.
+The arguments are checked before any work: the view, the image size (positive, and at most what
+the renderer can draw: :func:`twin.scenes.render.check_image_size` names the GL driver's limit)
+and every output path; only then is the scene built.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from twin.arguments import add_panda_argument, check_writable, write_json
+from twin.arguments import add_panda_argument, check_writable, check_writable_dir, write_json
 from twin.errors import TwinError
+
+#: What ``render`` and ``scene`` draw, said in their ``--help``.
+ANY_PLACEMENT = ("It draws any placement a FEN describes: the position need not be reachable in "
+                 "a game (two white kings, the side not to move in check and the like are drawn "
+                 "as given).")
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
     from twin.kinematics.views import ROBOT_VIEWS
     from twin.scenes import views
     from twin.scenes.builder import DEFAULT_OFFSCREEN, SceneConfig, build_scene
-    from twin.scenes.render import SceneRenderer, camera_record, write_png
+    from twin.scenes.render import SceneRenderer, camera_record, check_image_size, write_png
 
     if args.view not in views.VIEWS:
         raise TwinError(f"unknown view {args.view!r}: choose one of {', '.join(views.VIEWS)}")
-    if args.width <= 0 or args.height <= 0:
-        raise TwinError(f"image size must be positive, got {args.width}x{args.height}")
+    check_image_size(args.width, args.height)
     check_writable(args.out)
     if args.camera_out:
         check_writable(args.camera_out)
@@ -44,6 +50,7 @@ def _cmd_scene(args: argparse.Namespace) -> int:
     from twin.scenes.builder import SceneConfig, build_scene
     from twin.scenes.export import export_scene
 
+    check_writable_dir(args.out)
     scene = build_scene(SceneConfig(fen=args.fen, seed=args.seed, panda_path=args.panda))
     print(export_scene(scene, args.out))
     return 0
@@ -51,12 +58,17 @@ def _cmd_scene(args: argparse.Namespace) -> int:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``render`` and ``scene`` subcommands."""
-    render = sub.add_parser("render", help="build a position's scene and render one view to PNG")
-    render.add_argument("--fen", default="startpos", help="a FEN, or 'startpos'")
+    render = sub.add_parser("render", help="build a position's scene and render one view to PNG",
+                            description="Build a position's scene and render one view to PNG. "
+                                        + ANY_PLACEMENT)
+    render.add_argument("--fen", default="startpos",
+                        help="a FEN, or 'startpos' (any placement; need not be reachable)")
     render.add_argument("--view", default="ready",
                         help="ready, hover, side_left, side_right, hand or overview")
-    render.add_argument("--width", type=int, default=960)
-    render.add_argument("--height", type=int, default=540)
+    render.add_argument("--width", type=int, default=960,
+                        help="image width in px (default 960; at most the GL driver's largest "
+                             "renderbuffer, e.g. 16384 with Mesa)")
+    render.add_argument("--height", type=int, default=540, help="image height in px (default 540)")
     render.add_argument("--out", required=True, help="PNG file to write")
     render.add_argument("--seed", type=int, default=None,
                         help="jitter pieces within their squares with this seed")
@@ -65,8 +77,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_panda_argument(render)
     render.set_defaults(func=_cmd_render)
 
-    scene = sub.add_parser("scene", help="write a position's scene as a standalone MJCF folder")
-    scene.add_argument("--fen", default="startpos", help="a FEN, or 'startpos'")
+    scene = sub.add_parser("scene", help="write a position's scene as a standalone MJCF folder",
+                           description="Write a position's scene as a standalone MJCF folder. "
+                                       + ANY_PLACEMENT)
+    scene.add_argument("--fen", default="startpos",
+                       help="a FEN, or 'startpos' (any placement; need not be reachable)")
     scene.add_argument("--out", required=True, help="folder to write scene.xml and assets/ into")
     scene.add_argument("--seed", type=int, default=None)
     add_panda_argument(scene)

@@ -17,6 +17,7 @@ flips once the floor no longer writes to it.
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +31,7 @@ from twin.assets import robot
 from twin.errors import OutputError, UnknownViewError
 from twin.scenes import views
 from twin.scenes.builder import PANDA_PREFIX, UNDER_TABLE_GROUP, TwinScene
+from twin.scenes.errors import ImageSizeError
 
 #: The table-top geom (a box) whose upper face, when it fills an image, hides all below it.
 TABLE_GEOM = "table"
@@ -39,6 +41,52 @@ FLOOR_GEOM = "floor"
 _OPAQUE_ALPHA = 0.995
 #: MuJoCo draws the skybox at this fraction of the far clipping distance (render_gl3.c).
 _SKYBOX_FAR_FRACTION = 0.70
+
+
+@functools.lru_cache(maxsize=1)
+def max_image_side() -> int | None:
+    """Return the largest width or height (px) the renderer can draw on this machine.
+
+    MuJoCo renders off-screen into a renderbuffer of the scene's off-screen size
+    (``vis.global_.offwidth`` x ``offheight``); a side above the GL driver's
+    ``GL_MAX_RENDERBUFFER_SIZE`` (or its largest viewport) leaves that framebuffer incomplete
+    and ``mjr_makeContext`` fails (Mesa's llvmpipe reports 16384; GPU drivers often more). The
+    limit is asked of a 1 x 1 context of the back end ``MUJOCO_GL`` names, once per process.
+
+    Returns:
+        The limit, or None where no GL context can be made (the renderer then reports that
+        itself, as it always has).
+    """
+    try:
+        from mujoco import gl_context
+        from OpenGL import GL
+
+        context = gl_context.GLContext(1, 1)
+    except Exception:  # noqa: BLE001 - no GL here: nothing to check against
+        return None
+    try:
+        context.make_current()
+        renderbuffer = int(GL.glGetIntegerv(GL.GL_MAX_RENDERBUFFER_SIZE))
+        viewport = min(int(v) for v in GL.glGetIntegerv(GL.GL_MAX_VIEWPORT_DIMS))
+    finally:
+        context.free()
+    return min(renderbuffer, viewport)
+
+
+def check_image_size(width: int, height: int) -> None:
+    """Refuse an image size the renderer cannot draw, before a scene is built for it.
+
+    Raises:
+        ImageSizeError: For a side below 1 px, or above :func:`max_image_side`, naming the limit.
+    """
+    if width <= 0 or height <= 0:
+        raise ImageSizeError(f"image size must be positive, got {width}x{height}")
+    limit = max_image_side()
+    if limit is not None and max(width, height) > limit:
+        raise ImageSizeError(
+            f"image size {width}x{height} is above what the renderer can draw: at most {limit} "
+            f"px a side (the GL driver's largest renderbuffer, MUJOCO_GL="
+            f"{os.environ.get('MUJOCO_GL', '')!r})")
 
 
 def camera_name(scene: TwinScene, view: str) -> str:

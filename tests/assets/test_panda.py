@@ -1,4 +1,4 @@
-"""Where the Panda model is looked up, and the refusal to fetch it offline."""
+"""Tests of twin.assets.panda: where the Panda model is looked up; no fetch when offline."""
 
 import pytest
 

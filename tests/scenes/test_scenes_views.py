@@ -1,22 +1,29 @@
-"""The scene: markers in the hover view, pieces in the ready view, settling, export."""
+"""Tests of twin.scenes.views: what each named view of a scene shows."""
 
 import itertools
 
 import chess
 import mujoco
 import numpy as np
+
+import cv2
 import pytest
 
 from twin import board_geometry, config
-from twin.assets.board import aruco_dictionary
 from twin.kinematics.views import ROBOT_VIEWS
-from twin.scenes.builder import PANDA_PREFIX, SceneConfig, build_scene, piece_body_name
-from twin.scenes.export import export_scene
-from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
-
-import cv2
+from twin.scenes import views
+from twin.scenes.builder import PANDA_PREFIX, SceneConfig, build_scene
+from twin.scenes.render import SceneRenderer, camera_name, extrinsics, intrinsics
 
 EMPTY_FEN = "8/8/8/8/8/8/8/8 w - - 0 1"
+
+
+def test_the_views_are_the_robot_views_the_hand_and_the_overview(start_scene):
+    assert views.VIEWS[:len(ROBOT_VIEWS)] == ROBOT_VIEWS
+    assert views.VIEWS[len(ROBOT_VIEWS):] == ("hand", "overview")
+    assert len(set(views.VIEWS)) == len(views.VIEWS)
+    for view in views.VIEWS:  # every view is a camera of the scene
+        assert start_scene.model.camera(camera_name(start_scene, view)).id >= 0
 
 
 def _project(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
@@ -24,23 +31,6 @@ def _project(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -
     cam = points_world @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
     px = cam @ K.T
     return px[:, :2] / px[:, 2:3]
-
-
-def test_hover_view_shows_the_four_markers_where_the_camera_model_puts_them(start_scene):
-    width, height = 960, 540
-    with SceneRenderer(start_scene) as renderer:
-        image = renderer.render("hover", width, height)
-    detector = cv2.aruco.ArucoDetector(aruco_dictionary())
-    corners, ids, _ = detector.detectMarkers(cv2.cvtColor(image, cv2.COLOR_RGB2GRAY))
-    assert ids is not None and sorted(ids.ravel().tolist()) == [1, 2, 3, 4]
-    K = intrinsics(start_scene, "hover", width, height).matrix()
-    T = extrinsics(start_scene, "hover")
-    pose = start_scene.config.board_pose
-    for marker_corners, marker_id in zip(corners, ids.ravel()):
-        truth = _project(board_geometry.board_to_world(
-            board_geometry.marker_corners_board(int(marker_id)), pose), K, T)
-        # Same corner order as OpenCV's, and the intrinsics agree with MuJoCo's projection.
-        assert np.abs(marker_corners[0] - truth).max() < 1.5
 
 
 def test_each_occupied_square_changes_its_region_of_the_ready_view(start_scene):
@@ -73,62 +63,6 @@ def test_hand_camera_in_ready_pose_sees_what_the_ready_view_sees(start_scene):
     T_ready = extrinsics(start_scene, "ready")
     T_hand = extrinsics(start_scene, "hand")
     assert np.abs(T_ready - T_hand).max() < 1e-4
-
-
-def test_start_position_settles_upright_and_in_place():
-    scene = build_scene()
-    model, data = scene.model, scene.data
-    start = {p.name: scene.piece_pose(p.name)[0] for p in scene.placements}
-    for _ in range(int(round(2.0 / model.opt.timestep))):
-        mujoco.mj_step(model, data)
-    assert np.isfinite(data.qpos).all()
-    for place in scene.placements:
-        pos, rot = scene.piece_pose(place.name)
-        tilt = np.degrees(np.arccos(np.clip(rot[2, 2], -1.0, 1.0)))
-        assert tilt < 2.0, f"{place.name} tilted by {tilt:.2f} deg"
-        moved = np.linalg.norm(pos - start[place.name])
-        assert moved < 0.001, f"{place.name} moved {moved * 1000:.2f} mm"
-
-
-def test_pieces_follow_the_fen_with_offsets_and_face_the_opponent():
-    fen = "4k3/8/8/8/8/8/8/1N2K3 w - - 0 1"
-    scene = build_scene(SceneConfig(fen=fen, offsets={chess.B1: (0.004, -0.002)}, reserve=False))
-    names = sorted(p.name for p in scene.placements)
-    assert names == ["Ke1", "Nb1", "ke8"]
-    pos, rot = scene.piece_pose("Nb1")
-    expected = board_geometry.square_centre_world(chess.B1, config.BoardPose())
-    assert np.allclose(pos[:2], expected[:2] + [0.004, -0.002], atol=1e-9)
-    # The white knight's head (+y of the piece) faces Black; the black king is turned round.
-    assert rot[:, 1] @ [0.0, 1.0, 0.0] > 0.999
-    _, rot_k = scene.piece_pose("ke8")
-    assert rot_k[:, 1] @ [0.0, -1.0, 0.0] > 0.999
-
-
-def test_seed_jitters_pieces_reproducibly():
-    a = build_scene(SceneConfig(seed=3, reserve=False)).placements
-    b = build_scene(SceneConfig(seed=3, reserve=False)).placements
-    c = build_scene(SceneConfig(seed=4, reserve=False)).placements
-    assert a == b and a != c
-    assert max(abs(d) for p in a for d in p.offset) <= 0.003 + 1e-12
-
-
-def test_exported_mjcf_reloads_on_its_own(tmp_path, start_scene):
-    xml = export_scene(start_scene, tmp_path / "scene")
-    model = mujoco.MjModel.from_xml_path(str(xml))
-    assert model.nbody == start_scene.model.nbody
-    assert model.ngeom == start_scene.model.ngeom
-    assert model.ncam == start_scene.model.ncam
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    body = piece_body_name("Ke1")
-    assert np.allclose(data.body(body).xpos, start_scene.data.body(body).xpos, atol=1e-6)
-
-
-def test_unknown_view_is_a_typed_error(start_scene):
-    from twin.errors import UnknownViewError
-
-    with SceneRenderer(start_scene) as renderer, pytest.raises(UnknownViewError, match="nope"):
-        renderer.render("nope", 64, 36)
 
 
 @pytest.mark.parametrize("view", ROBOT_VIEWS)
