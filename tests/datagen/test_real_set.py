@@ -2,7 +2,8 @@
 the game set and bad input (``twin datagen piece-square`` / ``game``).
 
 Small renders (480 x 270 and less) and a handful of photos each. The domain and the renderer
-have their own tests (test_real_domain.py, test_real_render.py).
+have their own tests (test_real_domain.py, test_real_render.py), and so have the photo names
+(test_real_names.py).
 """
 
 from __future__ import annotations
@@ -12,18 +13,16 @@ import json
 import os
 from pathlib import Path
 
-import chess
 import cv2
 import numpy as np
 import pytest
 
 from twin import config
 from twin.cli import main
-from twin.core import piece_square_protocol as protocol
 from twin.datagen import real_set
-from twin.datagen.errors import DatasetDirError, PgnError, RealSetError
+from twin.datagen.errors import DatasetDirError
 from twin.datagen.real_domain import REAL_DOMAIN, domain_gap
-from twin.datagen.real_names import game_positions, select_names
+from twin.datagen.real_names import game_positions
 from twin.datagen.real_set import png_complete, render_game_set, render_piece_square
 from twin.perception.markers import detect_markers
 from twin.perception.projection import project_board
@@ -146,35 +145,9 @@ def test_resume_skips_complete_photos_and_redoes_broken_ones(tmp_path):
     assert np.array_equal(cv2.imread(str(tmp_path / "again" / a)), pixels)
 
 
-def test_select_names_takes_names_and_globs():
-    names = protocol.all_image_names()
-    assert select_names(names, None) == names
-    picked = select_names(names, "img_C0_R0_r[01].png, img_C7_R3_r4.png")
-    assert picked == ["img_C0_R0_r0.png", "img_C0_R0_r1.png", "img_C7_R3_r4.png"]
-    assert len(select_names(names, ["img_C3_*"])) == 20
-    with pytest.raises(RealSetError, match="img_C8_R0_r0.png"):
-        select_names(names, "img_C8_R0_r0.png")
-    with pytest.raises(RealSetError, match="matches no image"):
-        select_names(names, "g1_*")
-    with pytest.raises(RealSetError):
-        select_names(names, " , ")
-
-
 # ------------------------------------------------------------------------------------------
 # The game set
 # ------------------------------------------------------------------------------------------
-def test_game_positions_are_every_ply_of_the_chosen_games(tiny_pgn):
-    positions = game_positions(tiny_pgn, [2, 1])
-    assert list(positions) == [f"g2_p{p:03d}.png" for p in range(5)] + \
-        [f"g1_p{p:03d}.png" for p in range(6)]
-    board = chess.Board()
-    assert positions["g1_p000.png"] == board.fen() == positions["g2_p000.png"]
-    for ply, san in enumerate(["e4", "e5", "Nf3", "Nc6", "Bb5"], start=1):
-        board.push_san(san)
-        assert positions[f"g1_p{ply:03d}.png"] == board.fen()
-    assert positions["g2_p004.png"] == "rnbqkbnr/ppp1pppp/8/8/2pP4/8/PP2PPPP/RNBQKBNR w KQkq - 0 3"
-
-
 def test_game_set_renders_positions_with_their_labels(tiny_pgn, tmp_path):
     out = tmp_path / "g"
     report = render_game_set(out, tiny_pgn, [1], width=320, height=180,
@@ -213,8 +186,3 @@ def test_bad_pgn_or_game_numbers_are_one_line_errors(games, text, needle, tmp_pa
     line = _error_line(capsys)
     assert needle in line, line
     assert not out.exists()  # nothing made before the input is checked
-
-
-def test_missing_pgn_is_named(tmp_path):
-    with pytest.raises(PgnError, match="not found: .*nope.pgn"):
-        game_positions(tmp_path / "nope.pgn", [1])

@@ -18,7 +18,8 @@ Modules, in the order a sample is made:
 * :mod:`twin.scenes.sensor` (the capture model): exposure, blur and noise;
 * :mod:`~twin.datagen.codec`: JPEG / PNG encoding of the images, labels and depth;
 * :mod:`~twin.datagen.sample`: all of the above for one index;
-* :mod:`~twin.datagen.shards` / :mod:`~twin.datagen.manifest`: storage;
+* :mod:`~twin.datagen.shards` / :mod:`~twin.datagen.manifest`: storage, with each shard's
+  record (samples, bytes, SHA-256) checked by :mod:`~twin.datagen.integrity`;
 * :mod:`~twin.datagen.run`: worker processes, resume, progress;
 * :mod:`~twin.datagen.reader`: streaming access, crops cut on read;
 * :mod:`~twin.datagen.stats`, :mod:`~twin.datagen.preview`, :mod:`~twin.datagen.export`: tools.

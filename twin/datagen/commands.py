@@ -13,14 +13,55 @@ import argparse
 import dataclasses
 import json
 import os
+import sys
 from pathlib import Path
 
 from twin import config
-from twin.errors import TwinError
+from twin.arguments import check_writable
+from twin.errors import OutputError, TwinError
 from twin.files import sha256_file
 
 #: Defaults of a new data set (the paper's protocol: 5,000 positions at HD1080).
 DEFAULT_POSITIONS = 5000
+#: What ``twin datagen --help`` says of a run.
+GENERATE_DESCRIPTION = (
+    "Make a data set: twin datagen --pgn PATH --positions N --out DIR [--workers K --seed S "
+    f"--width W --height H] [--resume]. The default job is {DEFAULT_POSITIONS:,} positions at "
+    f"{config.CAMERA_WIDTH} x {config.CAMERA_HEIGHT} on all cores (one worker per CPU); the plan "
+    "(positions, size, workers, shards, folder) is printed before the rendering starts. Datagen "
+    "draws any placement of pieces: a position need not be reachable in a game. Each shard's "
+    "SHA-256 and sample count go into the manifest when it is written.")
+#: The manifest's file name (:data:`twin.datagen.manifest.MANIFEST`, without importing h5py).
+_MANIFEST = "manifest.json"
+
+
+def _emit(text: str, file=None) -> None:
+    """Print a command's output; a reader that went away (``| head``) ends it quietly."""
+    stream = file or sys.stdout
+    try:
+        print(text, file=stream)
+        stream.flush()
+    except BrokenPipeError:
+        # Python's advice: point the stream at devnull so that the flush at exit stays silent
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, stream.fileno())
+        except (OSError, ValueError):
+            pass
+        finally:
+            os.close(devnull)
+
+
+def _note(line: str) -> None:
+    """Print a line for the user on stderr (the plan, a damaged shard being remade)."""
+    _emit(line, sys.stderr)
+
+
+def _check_out_folder(out: Path, what: str) -> None:
+    """Fail before any work if a folder to write cannot be created or written into."""
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"cannot write {what} {out}: it exists and is not a folder")
+    check_writable(out / _MANIFEST)
 
 
 def _add_generate_options(p: argparse.ArgumentParser) -> None:
@@ -46,7 +87,9 @@ def _add_generate_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--msaa", type=int, default=None, metavar="N",
                    help="multisampling of the renders (default 0: the sensor blur anti-aliases)")
     p.add_argument("--resume", action="store_true",
-                   help="complete the data set in --out (options left out are taken from it)")
+                   help="complete the data set in --out (options left out are taken from it); "
+                        "every finished shard is re-checked by SHA-256 and a damaged one remade; "
+                        "an error if --out holds no data set")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -90,17 +133,25 @@ def _config(args: argparse.Namespace):
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
-    from twin.datagen.run import generate
+    from twin.datagen.errors import DatasetDirError
 
     if args.out is None:
         raise TwinError("datagen: --out DIR is required to make a data set")
-    cfg = _config(args)
+    out = Path(args.out)
+    if args.resume and not (out / _MANIFEST).is_file():
+        what = "does not exist" if not out.exists() else f"holds no {_MANIFEST}"
+        raise DatasetDirError(f"nothing to resume: {out} {what}; leave out --resume to make a "
+                              f"new data set")
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
     if workers < 0:
         raise TwinError(f"datagen: --workers must not be negative, got {workers}")
+    _check_out_folder(out, "the data set folder")
+    cfg = _config(args)
+    from twin.datagen.run import generate
+
     report = generate(args.out, cfg, workers=workers, resume=args.resume,
-                      progress=not args.no_progress)
-    print(f"{report.folder}: {report.total} samples; this run made {report.made} in "
+                      progress=not args.no_progress, notify=_note)
+    _emit(f"{report.folder}: {report.total} samples; this run made {report.made} in "
           f"{report.shards} shards, {report.seconds:.1f} s ({report.images_per_second:.2f} img/s)")
     return 0
 
@@ -108,17 +159,17 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from twin.datagen.stats import dataset_stats, format_stats
 
-    stats = dataset_stats(args.dir)
-    print(json.dumps(stats, indent=1) if args.json else format_stats(stats))
+    stats = dataset_stats(args.dir, verify=args.verify)
+    _emit(json.dumps(stats, indent=1) if args.json else format_stats(stats))
     return 0
 
 
 def _cmd_preview(args: argparse.Namespace) -> int:
+    check_writable(args.out)
     import cv2
 
     from twin.datagen.preview import draw_labels
     from twin.datagen.reader import SyntheticDataset
-    from twin.errors import OutputError
 
     with SyntheticDataset(args.dir) as ds:
         if not 0 <= args.index < len(ds.manifest.positions):
@@ -133,15 +184,19 @@ def _cmd_preview(args: argparse.Namespace) -> int:
         raise OutputError(f"cannot write {out}: {exc}") from None
     if not ok:
         raise OutputError(f"cannot write {out} (is the suffix .png or .jpg?)")
-    print(out)
+    _emit(str(out))
     return 0
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    if out.is_dir() and any(out.iterdir()):
+        raise OutputError(f"cannot export to {out}: it is not an empty folder")
+    _check_out_folder(out, "the export folder")
     from twin.datagen.export import export_chesscog
 
     count = export_chesscog(args.dir, args.out)
-    print(f"{args.out}: {count} samples in chesscog's layout")
+    _emit(f"{args.out}: {count} samples in chesscog's layout")
     return 0
 
 
@@ -189,7 +244,7 @@ def _command_line(args: argparse.Namespace, verb: str, extra: list[str]) -> list
 
 def _print_report(report) -> None:
     rate = f", {report.seconds_per_image:.2f} s per photo" if report.made else ""
-    print(f"{report.folder}: {report.requested} photos requested, {report.made} rendered, "
+    _emit(f"{report.folder}: {report.requested} photos requested, {report.made} rendered, "
           f"{report.skipped} already there; {report.seconds:.1f} s{rate}")
 
 
@@ -221,21 +276,27 @@ def register(subparsers) -> None:
     """Add ``twin datagen`` and its sub-verbs."""
     dg = subparsers.add_parser(
         "datagen", help="make synthetic data sets of labelled positions (and inspect them)",
-        description="Make a data set: twin datagen --pgn PATH --positions N --out DIR "
-                    "[--workers K --seed S --width W --height H] [--resume]. "
-                    "Sub-verbs: generate (the same), inspect, preview, export; piece-square and "
-                    "game render the real robot's fine-tuning and game sets.")
+        description=GENERATE_DESCRIPTION + " Sub-verbs: generate (the same), inspect, preview, "
+                    "export; piece-square and game render the real robot's fine-tuning and game "
+                    "sets.")
     _add_generate_options(dg)
     dg.set_defaults(func=_cmd_generate)
     verbs = dg.add_subparsers(dest="datagen_command", parser_class=type(dg), metavar="[VERB]")
 
-    gen = verbs.add_parser("generate", help="make or resume a data set (the default verb)")
+    gen = verbs.add_parser("generate", help="make or resume a data set (the default verb)",
+                           description=GENERATE_DESCRIPTION)
     _add_generate_options(gen)
     gen.set_defaults(func=_cmd_generate)
 
-    inspect = verbs.add_parser("inspect", help="counts, splits, class balance per type and square")
+    inspect = verbs.add_parser(
+        "inspect", help="check the shards; counts, splits, class balance per type and square",
+        description="Check every shard against the manifest (size and sample count; --verify: "
+                    "the SHA-256 of every byte), then print what the data set holds. A damaged "
+                    "shard is an error naming it (exit status 2).")
     inspect.add_argument("dir", metavar="DIR")
     inspect.add_argument("--json", action="store_true", help="print JSON")
+    inspect.add_argument("--verify", action="store_true",
+                         help="read every byte and check each shard's SHA-256")
     inspect.set_defaults(func=_cmd_inspect)
 
     preview = verbs.add_parser("preview", help="draw a sample's labels on its image")

@@ -8,7 +8,9 @@ complete. Keys:
 * ``config``: the :class:`~twin.datagen.settings.GenerationConfig`;
 * ``positions``: ``[fen, split]`` per sample index;
 * ``splits``: sample count per split;
-* ``shards``: ``{"file", "start", "stop"}`` per shard, in index order;
+* ``shards``: ``{"file", "start", "stop"}`` per shard, in index order, with ``samples``,
+  ``bytes`` and ``sha256`` once the shard is written (:mod:`twin.datagen.integrity`; a manifest
+  written before these were recorded lacks them, and its shards cannot be verified);
 * ``complete``: whether every shard has been written;
 * ``runs``: per generation run, the images made, the workers, the seconds, the machine.
 """
@@ -21,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from twin.datagen.errors import DatasetError
+from twin.datagen.integrity import RECORD_KEYS
 from twin.datagen.positions import SPLITS, Position
 from twin.datagen.settings import FORMAT, FORMAT_VERSION, GenerationConfig
 from twin.datagen.shards import shard_name
@@ -39,17 +42,24 @@ class Manifest:
         positions: The position and split of each sample index.
         complete: Whether every shard exists.
         runs: One record per generation run.
+        records: Shard file name -> ``{"samples", "bytes", "sha256"}`` of each shard written.
     """
 
     config: GenerationConfig
     positions: list[Position]
     complete: bool = False
     runs: list[dict] = field(default_factory=list)
+    records: dict[str, dict] = field(default_factory=dict)
 
     def shards(self) -> list[dict]:
-        """Return ``{"file", "start", "stop"}`` of every shard."""
-        return [{"file": shard_name(k), "start": a, "stop": b}
+        """Return ``{"file", "start", "stop"}`` of every shard, with its record if it has one."""
+        return [{"file": shard_name(k), "start": a, "stop": b,
+                 **self.records.get(shard_name(k), {})}
                 for k, (a, b) in enumerate(self.config.shard_ranges())]
+
+    def unverifiable(self, present: list[str]) -> list[str]:
+        """Return the shards of ``present`` (file names) that have no recorded SHA-256."""
+        return [name for name in present if "sha256" not in self.records.get(name, {})]
 
     def split_counts(self) -> dict[str, int]:
         """Return the number of samples per split."""
@@ -92,9 +102,11 @@ def read_manifest(folder: str | os.PathLike) -> Manifest:
         raise DatasetError(f"{path} has a newer format ({values['format_version']}) than this "
                            f"twin reads ({FORMAT_VERSION})")
     try:
+        records = {s["file"]: {k: s[k] for k in RECORD_KEYS if k in s}
+                   for s in values.get("shards", []) if "sha256" in s}
         return Manifest(config=GenerationConfig.from_dict(values["config"]),
                         positions=[Position(fen, split) for fen, split in values["positions"]],
                         complete=bool(values.get("complete", False)),
-                        runs=list(values.get("runs", [])))
+                        runs=list(values.get("runs", [])), records=records)
     except (KeyError, TypeError, ValueError) as exc:
         raise DatasetError(f"{path} is damaged: {exc}") from None

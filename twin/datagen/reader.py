@@ -7,6 +7,11 @@ its samples is asked for, keeps few shards open, and never loads the data set wh
 occupancy and piece crops on read with :mod:`twin.perception.crops`, from the stored image and
 the board geometry that :func:`twin.perception.projection.project_board` gives for the stored
 board pose and camera: the one geometry recognition uses at run time.
+
+The first time a shard is opened it is checked against its manifest record
+(:func:`twin.datagen.integrity.check_shard`; by default every byte's SHA-256): a shard that is
+truncated, has flipped bytes or cannot be read by h5py is a :class:`DatasetError` whose one
+line names the shard, never a wrong sample.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import numpy as np
 
 from twin import config
 from twin.datagen.errors import DatasetError
+from twin.datagen.integrity import check_shard
 from twin.datagen.manifest import Manifest, read_manifest
 from twin.datagen.codec import decode_image
 from twin.core.piece_classes import LABEL_SYMBOLS
@@ -36,10 +42,20 @@ class StoredSample:
 
     Args:
         row: Field -> stored value (:data:`twin.datagen.shards.FIELDS`).
+        source: Where the row comes from (the shard), named when a field cannot be decoded.
     """
 
-    def __init__(self, row: dict):
+    def __init__(self, row: dict, source: str | None = None):
         self.row = row
+        self.source = source
+
+    def _decode(self, name: str, flags: int) -> np.ndarray:
+        try:
+            return decode_image(self.row[name], flags)
+        except ValueError:
+            where = f" of sample {self.row.get('index', '?')} in {self.source}" if self.source else ""
+            raise DatasetError(f"cannot decode the stored {name}{where}: the shard is "
+                               f"damaged") from None
 
     def __getattr__(self, name: str):
         try:
@@ -59,7 +75,7 @@ class StoredSample:
 
     def image(self, bgr: bool = False) -> np.ndarray:
         """Decode the image: (H, W, 3) uint8, RGB (or OpenCV's BGR)."""
-        img = decode_image(self.row["image"], cv2.IMREAD_COLOR)
+        img = self._decode("image", cv2.IMREAD_COLOR)
         return img if bgr else img[..., ::-1].copy()
 
     def image_bytes(self) -> bytes:
@@ -68,7 +84,7 @@ class StoredSample:
 
     def label_map(self) -> np.ndarray:
         """Decode the label map (H, W) uint8: square + 1 on pieces, 255 robot/distractors."""
-        return decode_image(self.row["labels"], cv2.IMREAD_UNCHANGED)
+        return self._decode("labels", cv2.IMREAD_UNCHANGED)
 
     def instance_mask(self, square: chess.Square) -> np.ndarray:
         """Return the (H, W) boolean mask of the piece on a square (all false if none)."""
@@ -78,7 +94,7 @@ class StoredSample:
         """Decode the depth map (H, W) in metres, or None if the data set stores none."""
         if "depth" not in self.row:
             return None
-        return decode_image(self.row["depth"], cv2.IMREAD_UNCHANGED).astype(np.float32) / 1000.0
+        return self._decode("depth", cv2.IMREAD_UNCHANGED).astype(np.float32) / 1000.0
 
     def pose(self) -> config.BoardPose:
         """The true board pose."""
@@ -120,13 +136,18 @@ class SyntheticDataset:
         split: Only this split (``"train"``, ``"val"``, ``"test"``), or all.
         fields: Only these fields (default: all); e.g. leave out ``image`` to scan labels.
         max_open: Most shards kept open at a time.
+        verify: How a shard is checked against its manifest record the first time it is
+            opened: ``"sha256"`` (every byte), ``"size"`` (size and row count) or ``"none"``.
 
     Raises:
-        DatasetError: If the folder holds no readable data set.
+        DatasetError: If the folder holds no readable data set; when a shard is opened, if it
+            is damaged or cannot be read (the message names the shard).
     """
 
     def __init__(self, folder: str | os.PathLike, split: str | None = None,
-                 fields: Sequence[str] | None = None, max_open: int = 2):
+                 fields: Sequence[str] | None = None, max_open: int = 2, verify: str = "sha256"):
+        if verify not in ("sha256", "size", "none"):
+            raise ValueError(f"verify must be sha256, size or none, got {verify!r}")
         self.folder = Path(folder)
         self.manifest: Manifest = read_manifest(self.folder)
         if split is not None and split not in self.manifest.split_counts():
@@ -138,6 +159,8 @@ class SyntheticDataset:
         self._shard_size = self.manifest.config.shard_size
         self._open: OrderedDict[int, ShardFile] = OrderedDict()
         self._max_open = max(1, max_open)
+        self.verify = verify
+        self._checked: set[int] = set()
 
     def __len__(self) -> int:
         return len(self.indices)
@@ -151,6 +174,13 @@ class SyntheticDataset:
         if not path.exists():
             raise DatasetError(f"{path} is missing: the data set is incomplete (run "
                                f"twin datagen --resume on it)")
+        if self.verify != "none" and shard not in self._checked:
+            problem = check_shard(path, self.manifest.shards()[shard],
+                                  full=self.verify == "sha256")
+            if problem is not None:
+                raise DatasetError(f"damaged shard {path}: it {problem}; run twin datagen "
+                                   f"--resume --out {self.folder} to remake it")
+            self._checked.add(shard)
         handle = ShardFile(path)
         self._open[shard] = handle
         while len(self._open) > self._max_open:
@@ -162,7 +192,8 @@ class SyntheticDataset:
         if not 0 <= index < len(self.manifest.positions):
             raise IndexError(f"sample index {index} out of range")
         shard, row = divmod(index, self._shard_size)
-        return StoredSample(self.shard(shard).read(row, self.fields))
+        handle = self.shard(shard)
+        return StoredSample(handle.read(row, self.fields), str(handle.path))
 
     def __getitem__(self, i: int) -> StoredSample:
         if i < 0:

@@ -6,6 +6,11 @@ config and its index, so the data set is the same whatever the number of workers
 leaves complete shards and at most one hidden temporary file per worker; ``resume=True``
 removes those and makes the missing shards, so the data set ends up with no gap and no
 duplicate.
+
+Each shard's record (samples, bytes, SHA-256: :mod:`twin.datagen.integrity`) goes into the
+manifest as soon as the shard is written. A resumed run first re-checks every finished shard
+against its record and remakes a damaged one: every image depends only on the config and its
+index, so the remade shard has the bytes the original had.
 """
 
 from __future__ import annotations
@@ -17,10 +22,11 @@ import platform
 import queue
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from twin.datagen.errors import DatagenError, DatasetDirError, DiskFullError
+from twin.datagen.integrity import check_shard, shard_record
 from twin.datagen.manifest import MANIFEST, Manifest, read_manifest
 from twin.datagen.settings import GenerationConfig
 from twin.datagen.shards import is_temp, shard_name
@@ -39,6 +45,7 @@ class RunReport:
         total: Images in the data set.
         seconds: Wall time of the rendering part of the run.
         bytes: Bytes of the shards written by this run.
+        remade: The damaged shards this run found (and made again), as file names.
     """
 
     folder: Path
@@ -47,6 +54,7 @@ class RunReport:
     total: int
     seconds: float
     bytes: int
+    remade: list[str] = field(default_factory=list)
 
     @property
     def images_per_second(self) -> float:
@@ -70,7 +78,7 @@ def prepare(folder: str | os.PathLike, cfg: GenerationConfig | None, resume: boo
 
     Raises:
         DatasetDirError: If the folder holds something else, or a data set while ``resume`` is
-            not set, or one made with other settings.
+            not set, or one made with other settings, or no data set while ``resume`` is set.
         twin.datagen.errors.PgnError, NotEnoughPositionsError: For bad positions input.
         DiskFullError: If the manifest cannot be written for lack of space.
     """
@@ -92,11 +100,13 @@ def prepare(folder: str | os.PathLike, cfg: GenerationConfig | None, resume: boo
                              if mine[k] != theirs.get(k))
             raise DatasetDirError(f"{folder} holds a data set made with other settings ({diff})")
         return manifest
+    if resume or cfg is None:
+        what = "does not exist" if not folder.exists() else f"holds no {MANIFEST}"
+        raise DatasetDirError(f"nothing to resume: {folder} {what}; leave out --resume to make "
+                              f"a new data set")
     if any(not (is_temp(name) or name.startswith(f".{MANIFEST}.tmp-")) for name in entries):
         raise DatasetDirError(f"{folder} is not empty and holds no data set ({len(entries)} "
                               f"entries); choose an empty or new folder")
-    if cfg is None:
-        raise DatasetDirError(f"{folder} holds no data set to resume")
     from twin.datagen.positions import dataset_positions
 
     positions = dataset_positions(cfg.positions, cfg.seed, cfg.pgn)
@@ -119,6 +129,37 @@ def pending_shards(folder: Path, manifest: Manifest) -> list[int]:
     return [k for k in range(len(manifest.shards())) if not (folder / shard_name(k)).exists()]
 
 
+def recheck_shards(folder: Path, manifest: Manifest) -> list[str]:
+    """Check every finished shard against its manifest record; remove and return the damaged.
+
+    A shard with a record is compared by SHA-256 (every byte read). One without (a manifest
+    from before records were kept, or a run killed between the shard's rename and the
+    manifest's update) is opened and its range and row count checked; if sound, its record is
+    added to the manifest now.
+    """
+    damaged = []
+    for entry in manifest.shards():
+        path = folder / entry["file"]
+        if not path.exists():
+            continue
+        if check_shard(path, entry, full=True) is not None:
+            path.unlink()
+            manifest.records.pop(entry["file"], None)
+            damaged.append(entry["file"])
+        elif "sha256" not in entry:
+            manifest.records[entry["file"]] = shard_record(path, entry["stop"] - entry["start"])
+    return damaged
+
+
+def _write_manifest(folder: Path, manifest: Manifest) -> None:
+    try:
+        manifest.write(folder)
+    except OSError as exc:
+        if is_disk_full(exc):
+            raise _disk_full(folder) from None
+        raise
+
+
 def _progress_bar(total: int, initial: int, enabled: bool, on_image: Callable[[], None] | None):
     from tqdm import tqdm
 
@@ -133,19 +174,24 @@ def _progress_bar(total: int, initial: int, enabled: bool, on_image: Callable[[]
                 dynamic_ncols=True, desc="datagen")
 
 
-def _run_in_process(folder: Path, manifest: Manifest, todo: list[int], bar) -> list[dict]:
+def _run_in_process(folder: Path, manifest: Manifest, todo: list[int], bar,
+                    on_done: Callable[[dict], None]) -> list[dict]:
     from twin.datagen.worker import ShardMaker
 
     maker = ShardMaker(json.dumps(manifest.config.to_dict()),
                        [(p.fen, p.split) for p in manifest.positions], str(folder))
+    done = []
     try:
-        return [maker.make(shard, on_sample=lambda: bar.update(1)) for shard in todo]
+        for shard in todo:
+            done.append(maker.make(shard, on_sample=lambda: bar.update(1)))
+            on_done(done[-1])
+        return done
     finally:
         maker.close()
 
 
 def _run_workers(folder: Path, manifest: Manifest, todo: list[int], workers: int, bar,
-                 lp_threads: int) -> list[dict]:
+                 lp_threads: int, on_done: Callable[[dict], None]) -> list[dict]:
     from twin.datagen.worker import worker_main
 
     ctx = mp.get_context("spawn")
@@ -179,6 +225,7 @@ def _run_workers(folder: Path, manifest: Manifest, todo: list[int], workers: int
                 bar.update(message[1])
             elif message[0] == "done":
                 done.append(message[2])
+                on_done(message[2])
             elif message[0] == "error":
                 _, shard, exc, trace = message
                 if isinstance(exc, TwinError):
@@ -206,9 +253,21 @@ def machine_info() -> dict:
     return info
 
 
+def plan_text(folder: Path, cfg: GenerationConfig, workers: int) -> str:
+    """Return the one-line plan of a data set: positions, size, workers, shards, folder."""
+    shards = len(cfg.shard_ranges())
+    workers = min(workers, shards)
+    where = "in this process" if workers == 0 else \
+        f"on {workers} worker process{'es' if workers != 1 else ''}"
+    return (f"datagen: {cfg.positions} positions at {cfg.width} x {cfg.height} "
+            f"({cfg.image_format}) in {shards} shards of up to {cfg.shard_size}, {where}, "
+            f"into {folder}")
+
+
 def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers: int = 1,
              resume: bool = False, progress: bool = True,
-             on_image: Callable[[], None] | None = None) -> RunReport:
+             on_image: Callable[[], None] | None = None,
+             notify: Callable[[str], None] | None = None) -> RunReport:
     """Make (or complete, with ``resume``) a data set in a folder.
 
     Args:
@@ -218,6 +277,8 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
         resume: Complete the data set the folder holds.
         progress: Show a progress bar (tqdm, on stderr) with rate and ETA.
         on_image: Called in this process each time an image is done (e.g. for timing).
+        notify: Called with each line to show the user before the work (the damaged shards
+            found, the plan); the command line prints them on stderr.
 
     Raises:
         DatasetDirError, PgnError, NotEnoughPositionsError, DiskFullError, DatagenError:
@@ -225,32 +286,44 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
             complete shard.
     """
     folder = Path(folder)
+    say = notify or (lambda line: None)
     manifest = prepare(folder, cfg, resume)
+    # after every check (an error is one line, no plan before it), before any rendering
+    say(plan_text(folder, manifest.config, workers))
+    pending_shards(folder, manifest)  # leftover temporary files go first
+    remade = recheck_shards(folder, manifest)
+    for name in remade:
+        say(f"datagen: {folder / name} is damaged (it differs from its manifest record): "
+            f"making it again")
     todo = pending_shards(folder, manifest)
     ranges = manifest.config.shard_ranges()
     total = manifest.config.positions
     remaining = sum(ranges[k][1] - ranges[k][0] for k in todo)
     workers = max(0, min(workers, len(todo)))
+    if resume:
+        say(f"datagen: resuming: {remaining} images in {len(todo)} of {len(ranges)} shards "
+            f"still to make")
+
+    def on_done(info: dict) -> None:
+        manifest.records[shard_name(info["shard"])] = {k: info[k] for k in
+                                                       ("samples", "bytes", "sha256")}
+        _write_manifest(folder, manifest)
+
     t0 = time.perf_counter()
     with _progress_bar(total, total - remaining, progress, on_image) as bar:
         if not todo:
             done = []
         elif workers == 0:
-            done = _run_in_process(folder, manifest, todo, bar)
+            done = _run_in_process(folder, manifest, todo, bar, on_done)
         else:
             lp_threads = max(1, (os.cpu_count() or 1) // workers)
-            done = _run_workers(folder, manifest, todo, workers, bar, lp_threads)
+            done = _run_workers(folder, manifest, todo, workers, bar, lp_threads, on_done)
     seconds = time.perf_counter() - t0
     report = RunReport(folder, sum(d["samples"] for d in done), len(done), total, seconds,
-                       sum(d["bytes"] for d in done))
+                       sum(d["bytes"] for d in done), remade)
     manifest.complete = not pending_shards(folder, manifest)
     manifest.runs.append({"made": report.made, "shards": report.shards, "workers": workers,
                           "seconds": round(seconds, 3), "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
                           **machine_info()})
-    try:
-        manifest.write(folder)
-    except OSError as exc:
-        if is_disk_full(exc):
-            raise _disk_full(folder) from None
-        raise
+    _write_manifest(folder, manifest)
     return report

@@ -172,20 +172,43 @@ class ShardFile:
         """Return the fields the shard stores."""
         return list(self.file[GROUP].keys())
 
+    def _damaged(self, exc: Exception) -> DatasetError:
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        return DatasetError(f"cannot read shard {self.path}: {text} (the shard is damaged; run "
+                            f"twin datagen --resume on its folder to remake it)")
+
     def read(self, row: int, fields: Sequence[str] | None = None) -> dict:
-        """Return one row (0-based within the shard) as a dict of field -> value."""
-        group = self.file[GROUP]
-        out = {}
-        for name in fields or group.keys():
-            value = group[name][row]
-            if isinstance(value, bytes):
-                value = value.decode("utf-8")
-            out[name] = value
+        """Return one row (0-based within the shard) as a dict of field -> value.
+
+        Raises:
+            DatasetError: If h5py cannot read it (the message names the shard).
+        """
+        try:
+            group = self.file[GROUP]
+            out = {}
+            for name in fields or group.keys():
+                value = group[name][row]
+                if isinstance(value, bytes):
+                    value = value.decode("utf-8")
+                out[name] = value
+        except DatasetError:
+            raise
+        except (OSError, KeyError, ValueError, RuntimeError, UnicodeDecodeError) as exc:
+            raise self._damaged(exc) from None
         return out
 
     def column(self, name: str) -> np.ndarray:
-        """Return one field for every row of the shard (small fields only: no images)."""
-        data = self.file[GROUP][name][()]
+        """Return one field for every row of the shard (small fields only: no images).
+
+        Raises:
+            DatasetError: If h5py cannot read it (the message names the shard).
+        """
+        try:
+            data = self.file[GROUP][name][()]
+        except DatasetError:
+            raise
+        except (OSError, KeyError, ValueError, RuntimeError) as exc:
+            raise self._damaged(exc) from None
         if data.dtype == object:
             return np.array([v.decode("utf-8") if isinstance(v, bytes) else v for v in data],
                             dtype=object)

@@ -1,6 +1,8 @@
 """What a data set holds: counts, splits, class balance per piece type and per square.
 
-Reads only small label fields, shard by shard (no image is decoded).
+Reads only small label fields, shard by shard (no image is decoded), after checking every
+stored shard against its manifest record (:mod:`twin.datagen.integrity`): its size and sample
+count, or with ``verify`` the SHA-256 of every byte.
 """
 
 from __future__ import annotations
@@ -12,6 +14,8 @@ from pathlib import Path
 import chess
 import numpy as np
 
+from twin.datagen.errors import DatasetError
+from twin.datagen.integrity import check_shard, damaged_message
 from twin.datagen.reader import SyntheticDataset
 from twin.core.piece_classes import LABEL_SYMBOLS
 
@@ -19,18 +23,45 @@ from twin.core.piece_classes import LABEL_SYMBOLS
 CLASS_NAMES = tuple(LABEL_SYMBOLS) + ("empty",)
 
 
-def dataset_stats(folder: str | os.PathLike) -> dict:
+def check_dataset(ds: SyntheticDataset, verify: bool) -> dict:
+    """Check every stored shard against its manifest record; return the ``integrity`` report.
+
+    Raises:
+        DatasetError: If a shard is damaged (one line naming it, and how many others are).
+    """
+    present = [ds.manifest.shards()[k] for k in ds.available()]
+    problems = []
+    for entry in present:
+        problem = check_shard(ds.folder / entry["file"], entry, full=verify)
+        if problem is not None:
+            problems.append((entry["file"], problem))
+    if problems:
+        raise DatasetError(damaged_message(ds.folder, problems))
+    return {"checked": "sha256" if verify else "size and samples", "shards": len(present),
+            "unverifiable": ds.manifest.unverifiable([e["file"] for e in present])}
+
+
+def dataset_stats(folder: str | os.PathLike, verify: bool = False) -> dict:
     """Return counts, splits and class balance of a data set (the samples on disk).
+
+    Args:
+        folder: The data set folder.
+        verify: Check every shard's SHA-256 (read every byte), not only its size and count.
 
     Returns:
         A JSON-ready dict: ``samples`` (planned), ``stored`` (in complete shards), ``shards``
         (stored / planned), ``bytes``, ``bytes_per_sample``, ``complete``, ``splits`` (stored
         per split), ``classes`` (square count per class, per split and overall), ``squares``
         (per class, an 8 x 8 grid of counts, rank 8 first as a board is printed),
-        ``views`` (images per robot view), ``visibility`` (mean and 5th percentile over pieces).
+        ``views`` (images per robot view), ``visibility`` (mean and 5th percentile over pieces),
+        ``integrity`` (what was checked, the shards checked, those with no recorded SHA-256).
+
+    Raises:
+        DatasetError: If the folder holds no data set, or a shard is damaged.
     """
     folder = Path(folder)
-    with SyntheticDataset(folder) as ds:
+    with SyntheticDataset(folder, verify="none") as ds:
+        integrity = check_dataset(ds, verify)
         available = ds.available()
         planned = ds.manifest.shards()
         split_of = [p.split for p in ds.manifest.positions]
@@ -72,6 +103,7 @@ def dataset_stats(folder: str | os.PathLike) -> dict:
             "views": dict(views),
             "visibility": {"mean": float(vis_all.mean()) if len(vis_all) else None,
                            "p05": float(np.percentile(vis_all, 5)) if len(vis_all) else None},
+            "integrity": integrity,
         }
 
 
@@ -85,6 +117,14 @@ def format_stats(stats: dict) -> str:
         "splits: " + ", ".join(f"{k} {v}" for k, v in stats["splits"].items()),
         "views: " + ", ".join(f"{k} {v}" for k, v in sorted(stats["views"].items())),
     ]
+    check = stats["integrity"]
+    how = ("SHA-256 of every byte" if check["checked"] == "sha256"
+           else "size and sample count; --verify reads every byte")
+    lines.append(f"integrity: {check['shards'] - len(check['unverifiable'])} shards match their "
+                 f"manifest records ({how})")
+    if check["unverifiable"]:
+        lines.append(f"  {len(check['unverifiable'])} shards have no recorded SHA-256 (a manifest "
+                     f"from an older twin): readable, but they cannot be verified")
     vis = stats["visibility"]
     if vis["mean"] is not None:
         lines.append(f"piece visibility: mean {vis['mean']:.3f}, 5th percentile {vis['p05']:.3f}")

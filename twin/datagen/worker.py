@@ -15,6 +15,7 @@ import time
 import traceback
 from pathlib import Path
 
+from twin.datagen.integrity import shard_record
 from twin.datagen.settings import GenerationConfig
 
 
@@ -42,7 +43,8 @@ class ShardMaker:
         return self._maker
 
     def make(self, shard: int, on_sample=None, keep_going=None) -> dict:
-        """Make one shard and write it; return what was written.
+        """Make one shard and write it; return what was written: ``shard``, ``samples``,
+        ``bytes``, ``sha256`` (:func:`twin.datagen.integrity.shard_record`) and ``seconds``.
 
         Args:
             shard: The shard number.
@@ -64,8 +66,8 @@ class ShardMaker:
                 on_sample()
         path = write_shard(self.folder, shard, start, stop, samples, self.config_json,
                            self.cfg.image_format)
-        return {"shard": shard, "samples": stop - start, "bytes": path.stat().st_size,
-                "seconds": time.perf_counter() - t0}
+        record = shard_record(path, stop - start)  # samples, bytes, sha256: for the manifest
+        return {"shard": shard, **record, "seconds": time.perf_counter() - t0}
 
     def close(self) -> None:
         """Free the renderer, if one was made."""

@@ -1,18 +1,14 @@
-"""Positions of a data set: PGN sampling, self-play, splits, bad input; per-image parameters."""
+"""Positions of a data set (twin.datagen.positions): PGN sampling, self-play, splits, the pool's
+limits, bad input."""
 
 from __future__ import annotations
-
-import json
 
 import chess
 import numpy as np
 import pytest
 
-from twin import config
 from twin.datagen import positions as P
 from twin.datagen.errors import NotEnoughPositionsError, PgnError
-from twin.datagen.randomize import Ranges, draw_params, params_to_json
-from twin.datagen.settings import GenerationConfig, sample_seed
 
 PGN = """[Event "A"]
 [White "x"]
@@ -112,25 +108,11 @@ def test_fischer_protocol(data_dir):
     assert P.split_counts(5000) == tuple(sum(p.split == s for p in chosen) for s in P.SPLITS)
 
 
-def test_params_are_seeded_recorded_and_in_range():
-    board = chess.Board("r1bqkb1r/pppp1ppp/2n2n2/4p3/2B1P3/5N2/PPPP1PPP/RNBQK2R w KQkq - 4 4")
-    ranges = Ranges()
-    a = draw_params(np.random.default_rng(sample_seed(0, 7)), board, ranges)
-    b = draw_params(np.random.default_rng(sample_seed(0, 7)), board, ranges)
-    c = draw_params(np.random.default_rng(sample_seed(0, 8)), board, ranges)
-    assert params_to_json(a) == params_to_json(b) != params_to_json(c)
-    values = json.loads(params_to_json(a))
-    assert set(values["offsets"]) == {chess.square_name(s) for s in board.piece_map()}
-    assert max(abs(v) for xy in values["offsets"].values() for v in xy) <= ranges.piece_offset
-    king = values["offsets"]["e8"]
-    assert max(abs(v) for v in king) <= (config.SQUARE_SIZE - 0.040) / 2
-    assert abs(values["board_pose"][0]) <= ranges.board_shift
-    assert {light["name"] for light in values["lights"]} == {"key", "fill", "ceiling"}
-    assert ranges.jpeg_quality[0] <= values["sensor"]["jpeg_quality"] <= ranges.jpeg_quality[1]
-    assert sample_seed(0, 7) != sample_seed(1, 7) and sample_seed(0, 7) == sample_seed(0, 7)
-
-
-def test_config_round_trip():
-    cfg = GenerationConfig(positions=10, seed=2, width=320, height=180, shard_size=3)
-    assert GenerationConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
-    assert cfg.shard_ranges() == [(0, 3), (3, 6), (6, 9), (9, 10)]
+def test_position_key_ignores_move_counters_and_split_counts_add_up():
+    a = chess.Board("8/8/8/8/8/8/4k3/4K3 w - - 0 1")
+    b = chess.Board("8/8/8/8/8/8/4k3/4K3 w - - 7 40")
+    c = chess.Board("8/8/8/8/8/8/4k3/4K3 b - - 0 1")
+    assert P.position_key(a) == P.position_key(b) != P.position_key(c)
+    for n in (1, 7, 10, 99, 5000):
+        train, val, test = P.split_counts(n)
+        assert train + val + test == n and train >= val >= 0 and train >= test >= 0

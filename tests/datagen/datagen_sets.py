@@ -1,0 +1,40 @@
+"""The small data sets the datagen tests share (made once per session in conftest.py) and
+helpers to compare their rows."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from twin.datagen.reader import SyntheticDataset
+from twin.datagen.settings import GenerationConfig
+
+#: Markers are detectable at 960 x 540; 3 shards of 2 images.
+LABELLED = GenerationConfig(positions=6, seed=11, width=960, height=540, shard_size=2)
+#: The smallest useful data set, for worker and storage checks (with depth maps).
+SMALL = GenerationConfig(positions=4, seed=5, width=320, height=180, shard_size=2, depth=True)
+
+
+def rows(folder: Path) -> list[dict]:
+    """Every stored row of a data set, in index order."""
+    with SyntheticDataset(folder) as ds:
+        return [dict(s.row) for s in ds]
+
+
+def assert_same(a: list[dict], b: list[dict]) -> None:
+    """Assert two lists of rows are equal field by field (NaN equal to NaN)."""
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        assert x.keys() == y.keys()
+        for key in x:
+            u, v = np.asarray(x[key]), np.asarray(y[key])
+            assert u.dtype == v.dtype, key
+            assert np.array_equal(u, v, equal_nan=u.dtype.kind == "f"), (x["index"], key)
+
+
+def error_line(capsys) -> str:
+    """The one ``twin: error:`` line a failed command printed on stderr."""
+    err = capsys.readouterr().err
+    assert err.startswith("twin: error: ") and err.count("\n") == 1, err
+    return err
