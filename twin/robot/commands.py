@@ -1,11 +1,17 @@
 """The ``twin move`` and ``twin gesture`` subcommands: one move or gesture in physics, reported.
 
-``twin move --fen FEN --move UCI [--speed S] [--video MP4] [--json]`` builds the position's
-scene, carries the move out (:func:`twin.robot.move.execute_move`) and prints whether it
-succeeded, its duration in simulated time, the grasps' outcomes and any displaced pieces; it
-exits with 0 on success and 1 when the move failed in physics. ``twin gesture
-nod|shake|look|away`` performs a gesture from the start pose. Heavy modules are imported inside
-the commands.
+``twin move --fen FEN --move UCI [--speed S] [--video MP4 [--video-size WxH]] [--json]`` builds
+the position's scene, carries the move out (:func:`twin.robot.move.execute_move`) and prints
+whether it succeeded, its duration in simulated time, the grasps' outcomes (the *finger gap*
+where the fingers stopped, ``finger_gap_mm`` in the JSON) and any displaced pieces; the JSON
+also gives the position after the move (``fen_after``). It exits with 0 on success and 1 when
+the move failed in physics. ``twin gesture nod|shake|look|away`` performs a gesture from the
+start pose.
+
+Every option is checked before a scene is built: the speed, the video's size, path and
+writer, the FEN, that a game can reach the position (:mod:`twin.robot.position_check`), the
+move's legality; a bad one is one ``twin: error:`` line (exit status 2). MuJoCo and the rest
+are imported after these checks.
 """
 
 from __future__ import annotations
@@ -14,15 +20,20 @@ import argparse
 import json
 
 from twin import config
-from twin.arguments import add_panda_argument, check_writable
+from twin.arguments import add_panda_argument
+from twin.errors import TwinError
 
 #: Exit status of a move or gesture that ran but failed in physics.
 EXIT_FAILED = 1
+#: What ``--video``'s help says of its cost, for ``twin move --move g1f3`` with software
+#: rendering: about 7x on a quiet two-core machine (the figure issue 16 measured), 17x (wall)
+#: measured on two busy cores. It hardly depends on the clip's size: the cost is the scene's
+#: geometry, not its pixels.
+VIDEO_COST = ("rendering it costs several times the simulation's own time with software "
+              "rendering on a CPU (about 7x on a quiet 2-core machine, 17x on a busy one)")
 
 
 def _speed(text: str) -> float:
-    from twin.errors import TwinError
-
     try:
         value = float(text)
     except ValueError:
@@ -32,32 +43,61 @@ def _speed(text: str) -> float:
     return value
 
 
-def _prepare_video(path: str | None):
+def _video_size(args: argparse.Namespace) -> tuple[int, int]:
+    """Return the clip's size: ``--video-size`` (which needs ``--video``) or the default."""
+    from twin.robot.video import VIDEO_SIZE, VideoOptionError, parse_video_size
+
+    if args.video_size is None:
+        return VIDEO_SIZE
+    if args.video is None:
+        raise VideoOptionError("--video-size needs --video (the clip it sizes)")
+    return parse_video_size(args.video_size)
+
+
+def _prepare_video(path: str | None, size: tuple[int, int]) -> str | None:
+    """Check a clip's writer, path and size before any work; return the path (None: none)."""
     if path is None:
         return None
-    from twin.robot.video import check_video_support
+    from twin.robot.video import check_video_output
 
-    check_video_support()
-    check_writable(path)
+    check_video_output(path)
+    from twin.scenes.render import check_image_size  # loads MuJoCo: after the cheap checks
+
+    check_image_size(*size)
     return path
+
+
+def _scene_config(fen: str, args: argparse.Namespace, size: tuple[int, int] | None):
+    """Return the scene's configuration, its off-screen buffer large enough for the clip."""
+    from twin.scenes.builder import DEFAULT_OFFSCREEN, SceneConfig
+
+    if size is None or (size[0] <= DEFAULT_OFFSCREEN[0] and size[1] <= DEFAULT_OFFSCREEN[1]):
+        return SceneConfig(fen=fen, panda_path=args.panda)
+    offscreen = (max(size[0], DEFAULT_OFFSCREEN[0]), max(size[1], DEFAULT_OFFSCREEN[1]))
+    return SceneConfig(fen=fen, panda_path=args.panda, offscreen=offscreen)
 
 
 def _cmd_move(args: argparse.Namespace) -> int:
     from twin.core import movecode
     from twin.core.hop import require_legal
-    from twin.robot.move import execute_move, summary
-    from twin.robot.runner import MotionRunner
-    from twin.scenes.builder import SceneConfig, build_scene
+    from twin.robot.position_check import require_reachable
     from twin.scenes.placement import parse_fen
 
     speed = _speed(args.speed)
-    video = _prepare_video(args.video)
+    size = _video_size(args)
     board = parse_fen(args.fen)
+    require_reachable(board)
     move = movecode.encode_uci(board, args.move).move  # parses and checks legality first
     require_legal(board, move)
-    scene = build_scene(SceneConfig(fen=board.fen(), panda_path=args.panda))
+    video = _prepare_video(args.video, size)
+
+    from twin.robot.move import execute_move, summary
+    from twin.robot.runner import MotionRunner
+    from twin.scenes.builder import build_scene
+
+    scene = build_scene(_scene_config(board.fen(), args, size if video else None))
     runner = MotionRunner(scene, speed=speed)
-    report = _run_recorded(runner, video, lambda: execute_move(runner, board, move))
+    report = _run_recorded(runner, video, size, lambda: execute_move(runner, board, move))
     if args.json:
         _print_json(report, video)
     else:
@@ -66,30 +106,38 @@ def _cmd_move(args: argparse.Namespace) -> int:
             grasp = step.grasp
             outcome = ("grasp ok" if grasp and grasp.success
                        else f"grasp failed: {grasp.reason}" if grasp else "no grasp")
-            gap = f", finger gap {grasp.opening * 2000:.1f} mm" if grasp else ""
+            gap = f", finger gap {grasp.finger_gap * 1000:.1f} mm" if grasp else ""
             print(f"  {step.step} as {step.executed_as}: {step.duration:.2f} s, {outcome}{gap}")
         if report.verification and report.verification.displaced_mm:
             moved = ", ".join(f"{k} {v:.1f} mm" for k, v in report.verification.displaced_mm.items())
             print(f"  displaced: {moved}")
+        if report.fen_after:
+            print(f"  position after: {report.fen_after}")
         if video:
             print(f"  video: {video}")
     return 0 if report.success else EXIT_FAILED
 
 
-
-def _run_recorded(runner, video: str | None, action):
+def _run_recorded(runner, video: str | None, size: tuple[int, int], action):
     """Run an action of the runner, filming the overview camera into ``video`` if given."""
     recorder = None
     if video:
         from twin.robot.video import VideoRecorder
 
-        recorder = VideoRecorder(runner.scene, video)
+        recorder = VideoRecorder(runner.scene, video, size=size)
         runner.executor.set_frame_callback(recorder.capture, recorder.fps)
     try:
-        return action()
-    finally:
+        result = action()
+    except BaseException:
         if recorder is not None:
-            recorder.close()
+            try:
+                recorder.close()
+            except TwinError:
+                pass  # the first error is the one to report
+        raise
+    if recorder is not None:
+        recorder.close()
+    return result
 
 
 def _print_json(report, video: str | None) -> None:
@@ -101,17 +149,23 @@ def _print_json(report, video: str | None) -> None:
 
 
 def _cmd_gesture(args: argparse.Namespace) -> int:
-    from twin.robot.gestures import GESTURES, UnknownGestureError, perform
-    from twin.robot.runner import MotionRunner
-    from twin.scenes.builder import SceneConfig, build_scene
+    from twin.robot.gestures import GESTURES, UnknownGestureError
+    from twin.scenes.placement import parse_fen
 
     if args.name not in GESTURES:
         raise UnknownGestureError(f"unknown gesture {args.name!r}: choose one of {', '.join(GESTURES)}")
     speed = _speed(args.speed)
-    video = _prepare_video(args.video)
-    scene = build_scene(SceneConfig(fen=args.fen, panda_path=args.panda))
+    size = _video_size(args)
+    parse_fen(args.fen)
+    video = _prepare_video(args.video, size)
+
+    from twin.robot.gestures import perform
+    from twin.robot.runner import MotionRunner
+    from twin.scenes.builder import build_scene
+
+    scene = build_scene(_scene_config(args.fen, args, size if video else None))
     runner = MotionRunner(scene, speed=speed)
-    report = _run_recorded(runner, video, lambda: perform(runner, args.name))
+    report = _run_recorded(runner, video, size, lambda: perform(runner, args.name))
     if args.json:
         _print_json(report, video)
     else:
@@ -124,27 +178,42 @@ def _cmd_gesture(args: argparse.Namespace) -> int:
     return 0 if report.success else EXIT_FAILED
 
 
+def _add_video_arguments(parser: argparse.ArgumentParser) -> None:
+    from twin.robot.video import VIDEO_FPS, VIDEO_SIZE, VIDEO_SUFFIXES
+
+    width, height = VIDEO_SIZE
+    parser.add_argument("--video", metavar="MP4", default=None,
+                        help=f"write a clip from the overview camera at {VIDEO_FPS} frames per "
+                             f"simulated second ({', '.join(VIDEO_SUFFIXES)}; needs the video "
+                             f"extra; checked writable before the simulation): {VIDEO_COST}")
+    parser.add_argument("--video-size", metavar="WxH", default=None,
+                        help=f"the clip's size in pixels, even sides (default: {width}x{height}); "
+                             "with software rendering the cost hardly depends on it")
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``move`` and ``gesture`` subcommands."""
     move = subparsers.add_parser("move", help="carry out one chess move with the simulated robot")
-    move.add_argument("--fen", default="startpos", help="the position, a FEN or 'startpos'")
+    move.add_argument("--fen", default="startpos",
+                      help="the position, a FEN or 'startpos'; it must be one a game can reach "
+                           "(python-chess's Board.status() valid: one king a side, the side "
+                           "not to move not in check, no pawn on the first or last rank...)")
     move.add_argument("--move", required=True, help="the move in UCI, e.g. e2e4 or e7e8q")
     move.add_argument("--speed", default=str(config.SPEED_SCALE),
                       help=f"speed scale of the joint limits in (0, 1] (default: the real "
                            f"robot's {config.SPEED_SCALE})")
-    move.add_argument("--video", metavar="MP4", default=None,
-                      help="write a clip from the overview camera (needs the video extra)")
+    _add_video_arguments(move)
     move.add_argument("--json", action="store_true", help="print the full report as JSON")
     add_panda_argument(move)
     move.set_defaults(func=_cmd_move)
 
     gesture = subparsers.add_parser("gesture", help="perform a gesture: nod, shake, look or away")
     gesture.add_argument("name", help="nod, shake, look or away")
-    gesture.add_argument("--fen", default="startpos", help="the position on the board")
+    gesture.add_argument("--fen", default="startpos",
+                         help="the pieces on the board, a FEN or 'startpos' (any placement)")
     gesture.add_argument("--speed", default=str(config.SPEED_SCALE),
                          help="speed scale of the joint limits in (0, 1]")
-    gesture.add_argument("--video", metavar="MP4", default=None,
-                         help="write a clip from the overview camera (needs the video extra)")
+    _add_video_arguments(gesture)
     gesture.add_argument("--json", action="store_true", help="print the report as JSON")
     add_panda_argument(gesture)
     gesture.set_defaults(func=_cmd_gesture)

@@ -25,7 +25,7 @@ import numpy as np
 from twin.assets import gripper as gripper_asset
 from twin.assets import robot
 from twin.core import motion_config
-from twin.errors import TwinError
+from twin.robot.errors import PhysicsBlowUpError
 from twin.robot.sim_setup import gripper_actuator_name
 from twin.robot.trajectory import Trajectory
 from twin.scenes.builder import PANDA_PREFIX, TwinScene
@@ -34,10 +34,6 @@ from twin.scenes.builder import PANDA_PREFIX, TwinScene
 HEALTH_INTERVAL = 10
 #: Space the pieces must stay in (world, m): |x|, |y - 0.35| and z bounds.
 _SPACE = (1.0, 1.0, -0.2, 1.5)
-
-
-class PhysicsBlowUpError(TwinError, RuntimeError):
-    """The simulation became unstable (non-finite state, a warning, or pieces flying)."""
 
 
 @dataclass(frozen=True)

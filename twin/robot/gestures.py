@@ -18,11 +18,14 @@ from __future__ import annotations
 
 import time as wallclock
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from twin.errors import TwinError
-from twin.robot.runner import MotionRunner
+from twin.robot.errors import UnknownGestureError
+
+if TYPE_CHECKING:  # the runner loads MuJoCo: the gesture names are checked without it
+    from twin.robot.runner import MotionRunner
 
 #: Gesture name -> (joint index 0-6, offset from the start pose in rad, hold in s) keyframes.
 GESTURES: dict[str, tuple[tuple[int, float, float], ...]] = {
@@ -33,10 +36,6 @@ GESTURES: dict[str, tuple[tuple[int, float, float], ...]] = {
 }
 #: Joint tracking error (rad) above which a gesture is reported as not carried out.
 TRACKING_TOLERANCE = 0.02
-
-
-class UnknownGestureError(TwinError, ValueError):
-    """A gesture name the robot does not know."""
 
 
 @dataclass
@@ -84,7 +83,7 @@ def keyframes(name: str, start: np.ndarray) -> list[tuple[np.ndarray, float]]:
     return frames
 
 
-def perform(runner: MotionRunner, name: str) -> GestureReport:
+def perform(runner: "MotionRunner", name: str) -> GestureReport:
     """Perform a gesture in physics from the arm's current pose and report it.
 
     Raises:

@@ -49,13 +49,24 @@ class GraspOutcome:
     right_contact: bool
     reason: str = ""
 
+    @property
+    def finger_gap(self) -> float:
+        """The gap between the fingers' inner faces where they stopped (m): twice ``opening``."""
+        return 2.0 * self.opening
+
     def to_dict(self) -> dict:
-        """Return a JSON-ready dict (lengths in mm)."""
+        """Return a JSON-ready dict (lengths in mm).
+
+        The fingers' position is reported as the *finger gap*, the distance between their inner
+        faces (twice the finger joint position ``opening``), as in ``twin move``'s text and in
+        the failure reasons: ``finger_gap_mm`` and the acceptable ``expected_finger_gap_mm``.
+        """
         return {
             "piece": self.piece,
             "success": self.success,
-            "opening_mm": round(self.opening * 1000, 2),
-            "expected_mm": [round(self.expected_min * 1000, 2), round(self.expected_max * 1000, 2)],
+            "finger_gap_mm": round(self.opening * 2000, 2),
+            "expected_finger_gap_mm": [round(self.expected_min * 2000, 2),
+                                       round(self.expected_max * 2000, 2)],
             "contacts": {"left": self.left_contact, "right": self.right_contact},
             "reason": self.reason,
         }

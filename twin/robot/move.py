@@ -1,14 +1,16 @@
 """One chess move by the simulated robot, from the start pose back to it, verified and reported.
 
-:func:`execute_move` checks the move's legality (:class:`~twin.errors.IllegalMoveError`), encodes
-it (:mod:`twin.core.movecode`), decomposes it into steps (:func:`twin.core.plan.plan_move`),
-turns each step into a chain of waypoints (:mod:`twin.robot.waypoints`) and plans every chain's
-joint paths *before moving* (:class:`~twin.robot.arm_planner.ArmPlanner`), so that an unreachable
-target is an :class:`~twin.kinematics.errors.UnreachablePoseError` with the robot still at rest.
-A slide that no arm configuration can follow along the board is carried as a hop (reported). It then
-executes the chains in physics (:class:`~twin.robot.runner.MotionRunner`), returns to the start
-pose and verifies the outcome from the simulator's truth (:mod:`twin.robot.verify`). A failed
-grasp or a physics blow-up stops the move and is reported in :class:`MoveReport`, never passed.
+:func:`execute_move` checks that a game can reach the position
+(:class:`~twin.robot.errors.UnreachablePositionError`) and that the move is legal in it
+(:class:`~twin.errors.IllegalMoveError`), encodes it (:mod:`twin.core.movecode`), decomposes it
+into steps (:func:`twin.core.plan.plan_move`), turns each step into a chain of waypoints
+(:mod:`twin.robot.waypoints`) and plans every chain's joint paths *before moving*
+(:class:`~twin.robot.arm_planner.ArmPlanner`), so that an unreachable target is an
+:class:`~twin.kinematics.errors.UnreachablePoseError` with the robot still at rest. A slide that
+no arm configuration can follow along the board is carried as a hop (reported). It then executes
+the chains in physics (:class:`~twin.robot.runner.MotionRunner`), returns to the start pose and
+verifies the outcome from the simulator's truth (:mod:`twin.robot.verify`). A failed grasp or a
+physics blow-up stops the move and is reported in :class:`MoveReport`, never passed.
 """
 
 from __future__ import annotations
@@ -28,11 +30,12 @@ from twin.core.hop import require_legal
 from twin.core.plan import plan_move
 from twin.robot.arm_planner import PlannedChain, PlannedLine
 from twin.robot.collision_check import Collision
-from twin.robot.executor import PhysicsBlowUpError
-from twin.robot.grasp_check import GraspOutcome
 from twin.kinematics.errors import UnreachablePoseError
+from twin.robot.errors import GraspFailedError, PhysicsBlowUpError
+from twin.robot.grasp_check import GraspOutcome
+from twin.robot.position_check import require_reachable
 from twin.robot.registry import PieceRegistry
-from twin.robot.runner import GraspFailedError, MotionRunner
+from twin.robot.runner import MotionRunner
 from twin.robot.trajectory import joint_move
 from twin.robot.verify import Verification, piece_positions, verify_position
 from twin.robot.waypoints import Grip, step_chain
@@ -72,6 +75,8 @@ class MoveReport:
 
     Attributes:
         fen: The position before the move.
+        fen_after: The position after it, once the simulator's truth confirms it (None when
+            the move failed: the board is then not known to be in it).
         uci: The move.
         code: Its robot move code (UCI + hop, capture, castling, en passant, promotion flags).
         kind: The move's kind for statistics (``slide``, ``hop``, ``capture``, ``castling``,
@@ -100,6 +105,7 @@ class MoveReport:
     collisions: list[Collision] = field(default_factory=list)
     planning_wall: float = 0.0
     simulation_wall: float = 0.0
+    fen_after: str | None = None
 
     @property
     def grasps_ok(self) -> bool:
@@ -114,7 +120,8 @@ class MoveReport:
     def to_dict(self) -> dict:
         """Return a JSON-ready dict."""
         return {
-            "fen": self.fen, "uci": self.uci, "code": self.code, "kind": self.kind,
+            "fen": self.fen, "fen_after": self.fen_after, "uci": self.uci, "code": self.code,
+            "kind": self.kind,
             "success": self.success, "duration_s": round(self.duration, 3), "speed": self.speed,
             "error": self.error,
             "grasps_ok": self.grasps_ok,
@@ -253,10 +260,13 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
         The report; ``success`` is False after a failed grasp, a blow-up or a failed check.
 
     Raises:
+        twin.robot.errors.UnreachablePositionError: If no game reaches the position
+            (:func:`twin.robot.position_check.require_reachable`; nothing has moved).
         twin.errors.IllegalMoveError: If the move is not legal in the position.
         twin.errors.MoveCodeError: If ``move`` is not UCI text.
         UnreachablePoseError: If a target cannot be reached (nothing has moved).
     """
+    require_reachable(board)
     move = parse_move(board, move)
     require_legal(board, move)
     code = movecode.encode(board, move)
@@ -302,7 +312,9 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
     after.push(move)
     report.verification = verify_position(runner.scene, registry, after, before, handled)
     report.success = report.verification.success
-    if not report.success:
+    if report.success:
+        report.fen_after = after.fen()
+    else:
         report.error = "; ".join(report.verification.problems)
     return report
 

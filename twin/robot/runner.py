@@ -20,9 +20,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from twin import config
-from twin.errors import TwinError
 from twin.robot.arm_planner import ArmPlanner, PlannedChain, PlannedLine, Reconfigure
 from twin.robot.collision_check import Collision, CollisionChecker
+from twin.robot.errors import GraspFailedError
 from twin.robot.executor import Executor
 from twin.robot.grasp_check import GraspOutcome, assess_grasp, still_held
 from twin.robot.sim_setup import prepare_scene
@@ -32,14 +32,6 @@ from twin.scenes.builder import TwinScene
 
 #: Check every n-th sample of a trajectory for collisions (10 ms at the 2 ms timestep).
 COLLISION_STRIDE = 5
-
-
-class GraspFailedError(TwinError, RuntimeError):
-    """The gripper did not get (or lost) the piece it was meant to move."""
-
-    def __init__(self, outcome: GraspOutcome) -> None:
-        super().__init__(f"grasp of {outcome.piece} failed: {outcome.reason}")
-        self.outcome = outcome
 
 
 @dataclass

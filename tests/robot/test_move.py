@@ -1,7 +1,8 @@
-"""Tests of the robot's motion in physics: one move of every kind, failures, gestures.
+"""Tests of twin.robot.move: one move of every kind in physics, its failures and its report.
 
 Each move is carried out at the Panda's full limits (speed 1.0, fewer simulated seconds) from a
-freshly built scene, and verified from the simulator's truth by :func:`execute_move` itself.
+fresh copy of its position's scene, and verified from the simulator's truth by
+:func:`execute_move` itself.
 """
 
 from __future__ import annotations
@@ -11,15 +12,12 @@ import numpy as np
 import pytest
 
 from twin import config
-from twin.errors import IllegalMoveError
+from twin.core import movecode
+from twin.errors import IllegalMoveError, MoveCodeError
 from twin.kinematics.errors import UnreachablePoseError
-from twin.robot.executor import PhysicsBlowUpError
-from twin.robot.gestures import GESTURES, UnknownGestureError, perform
-from twin.robot.move import execute_move, summary
-from twin.robot.runner import MotionRunner
-from twin.scenes.builder import SceneConfig, build_scene
-
-pytestmark = pytest.mark.slow
+from twin.robot.errors import UnreachablePositionError
+from twin.robot.grasp_check import GraspOutcome
+from twin.robot.move import MoveReport, StepReport, execute_move, move_kind, parse_move, summary
 
 CASTLING_FEN = "r3k2r/pppq1ppp/2npbn2/2b1p3/2B1P3/2NPBN2/PPPQ1PPP/R3K2R w KQkq - 0 8"
 MOVES = {
@@ -35,14 +33,11 @@ MOVES = {
 }
 
 
-def runner_for(fen: str, **kwargs) -> MotionRunner:
-    return MotionRunner(build_scene(SceneConfig(fen=fen, **kwargs)), speed=1.0)
-
-
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", list(MOVES))
-def test_every_kind_of_move_succeeds_in_physics(kind: str) -> None:
+def test_every_kind_of_move_succeeds_in_physics(kind: str, make_runner) -> None:
     fen, uci, executed = MOVES[kind]
-    runner = runner_for(fen)
+    runner = make_runner(fen)
     report = execute_move(runner, chess.Board(fen), uci)
     assert report.success, summary(report)
     assert [s.executed_as for s in report.steps] == executed
@@ -56,20 +51,24 @@ def test_every_kind_of_move_succeeds_in_physics(kind: str) -> None:
     assert runner.executor.finger_opening() == pytest.approx(config.GRIPPER_OPEN_WIDTH / 2, abs=1e-3)
     data = report.to_dict()
     assert data["success"] and data["code"].startswith(uci)
+    after = chess.Board(fen)
+    after.push_uci(uci)
+    assert data["fen"] == chess.Board(fen).fen() and data["fen_after"] == after.fen()
 
 
-def test_real_speed_scale_is_slower() -> None:
+@pytest.mark.slow
+def test_real_speed_scale_is_slower(make_runner) -> None:
     fen, uci, _ = MOVES["slide"]
-    fast = execute_move(runner_for(fen), chess.Board(fen), uci)
-    slow_runner = MotionRunner(build_scene(SceneConfig(fen=fen)), speed=config.SPEED_SCALE)
-    slow = execute_move(slow_runner, chess.Board(fen), uci)
+    fast = execute_move(make_runner(fen), chess.Board(fen), uci)
+    slow = execute_move(make_runner(fen, speed=config.SPEED_SCALE), chess.Board(fen), uci)
     assert fast.success and slow.success
     assert slow.duration > fast.duration * 1.2
     assert slow.duration < 7.33  # the real robot's mean move at its speed scale
 
 
-def test_a_piece_removed_before_the_grasp_is_a_failed_grasp() -> None:
-    runner = runner_for(chess.STARTING_FEN)
+@pytest.mark.slow
+def test_a_piece_removed_before_the_grasp_is_a_failed_grasp(make_runner) -> None:
+    runner = make_runner()
     # Take the pawn away from e2 (into the capture box) after the scene was built.
     body = runner.scene.model.body("piece_Pe2")
     adr = runner.scene.model.jnt_qposadr[body.jntadr[0]]
@@ -82,24 +81,27 @@ def test_a_piece_removed_before_the_grasp_is_a_failed_grasp() -> None:
     assert grasp is not None and not grasp.success
     assert "nothing between them" in grasp.reason
     assert "grasp of Pe2 failed" in report.error
+    assert report.fen_after is None and report.to_dict()["fen_after"] is None
     # The robot let go and went back to its start pose.
     assert np.abs(runner.executor.arm_q() - runner.home).max() < 0.01
 
 
-def test_a_grasp_too_high_misses_the_piece(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.slow
+def test_a_grasp_too_high_misses_the_piece(monkeypatch: pytest.MonkeyPatch, make_runner) -> None:
     from twin.core import grasp_geometry
 
     real = grasp_geometry.grasp_height
     monkeypatch.setattr(grasp_geometry, "grasp_height", lambda pt: real(pt) + 0.06)
-    runner = runner_for(chess.STARTING_FEN)
+    runner = make_runner()
     report = execute_move(runner, chess.Board(), "e2e4")
     assert not report.success and not report.grasps_ok
     assert report.steps[0].grasp is not None and not report.steps[0].grasp.success
 
 
-def test_an_unreachable_target_is_reported_before_moving() -> None:
+@pytest.mark.slow
+def test_an_unreachable_target_is_reported_before_moving(make_runner) -> None:
     far = config.BoardPose(y=1.40)  # the board beyond the arm's reach
-    runner = runner_for(chess.STARTING_FEN, board_pose=far)
+    runner = make_runner(chess.STARTING_FEN, board_pose=far)
     q0 = runner.executor.arm_q()
     with pytest.raises(UnreachablePoseError):
         execute_move(runner, chess.Board(), "e2e4")
@@ -107,41 +109,31 @@ def test_an_unreachable_target_is_reported_before_moving() -> None:
     assert np.array_equal(runner.executor.arm_q(), q0)
 
 
-def test_an_illegal_move_is_refused() -> None:
-    runner = runner_for(chess.STARTING_FEN)
+def test_an_illegal_move_is_refused(make_runner) -> None:
+    runner = make_runner()
     with pytest.raises(IllegalMoveError, match="e2e5"):
         execute_move(runner, chess.Board(), "e2e5")
 
 
-def test_a_blow_up_is_detected() -> None:
-    runner = runner_for(chess.STARTING_FEN)
-    body = runner.scene.model.body("piece_pa7")
-    dof = runner.scene.model.jnt_dofadr[body.jntadr[0]]
-    runner.scene.data.qvel[dof + 2] = 50.0  # the pawn shoots up
-    with pytest.raises(PhysicsBlowUpError, match="pa7"):
-        runner.executor.hold(0.05)
-    runner.scene.data.qpos[0] = np.nan
-    with pytest.raises(PhysicsBlowUpError, match="non-finite"):
-        runner.executor.check_health()
+@pytest.mark.parametrize("fen, flag", [
+    ("4k3/8/8/8/8/8/8/K3K3 w - - 0 1", "TOO_MANY_KINGS"),
+    ("4k3/8/8/8/8/8/4r3/4K3 b - - 0 1", "OPPOSITE_CHECK"),
+])
+def test_a_position_no_game_reaches_is_refused_before_moving(fen: str, flag: str,
+                                                              make_runner) -> None:
+    runner = make_runner()  # the start scene: the check looks at the board it is given
+    q0 = runner.executor.arm_q()
+    board = chess.Board(fen)
+    legal = next(iter(board.legal_moves))  # python-chess still lists moves in such positions
+    with pytest.raises(UnreachablePositionError, match=flag):
+        execute_move(runner, board, legal)
+    assert runner.time == 0.0 and np.array_equal(runner.executor.arm_q(), q0)
 
 
-@pytest.mark.parametrize("name", list(GESTURES))
-def test_gestures_run(name: str) -> None:
-    runner = runner_for(chess.STARTING_FEN)
-    report = perform(runner, name)
-    assert report.success, report
-    assert report.duration > 0.3
-    assert np.abs(runner.executor.arm_q() - runner.home).max() < 0.01
-
-
-def test_unknown_gesture() -> None:
-    with pytest.raises(UnknownGestureError, match="wave"):
-        perform(runner_for(chess.STARTING_FEN), "wave")
-
-
-def test_a_piece_lost_on_the_way_is_reported(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.slow
+def test_a_piece_lost_on_the_way_is_reported(monkeypatch: pytest.MonkeyPatch, make_runner) -> None:
     """The knight is teleported out of the fingers during the hop: reported, not placed."""
-    runner = runner_for(chess.STARTING_FEN)
+    runner = make_runner()
     real_run = runner.executor.run
     calls = {"n": 0}
 
@@ -159,3 +151,38 @@ def test_a_piece_lost_on_the_way_is_reported(monkeypatch: pytest.MonkeyPatch) ->
     assert not report.success
     assert "slipped" in report.error
     assert report.steps[0].grasp is not None and not report.steps[0].grasp.success
+
+
+@pytest.mark.parametrize("kind", list(MOVES))
+def test_move_kinds(kind: str) -> None:
+    fen, uci, _ = MOVES[kind]
+    board = chess.Board(fen)
+    move = chess.Move.from_uci(uci)
+    expected = "castling" if kind.startswith("castling") else kind
+    assert move_kind(board, move, movecode.encode(board, move)) == expected
+
+
+def test_moves_are_given_as_uci_or_python_chess() -> None:
+    board = chess.Board()
+    move = chess.Move.from_uci("g1f3")
+    assert parse_move(board, move) is move and parse_move(board, "g1f3") == move
+    with pytest.raises(MoveCodeError):
+        parse_move(board, "knight to f3")
+
+
+def test_the_report_as_json_and_its_summary() -> None:
+    grasp = GraspOutcome("Ng1", True, 0.00349, 0.0015, 0.0057, True, True)
+    step = StepReport("hop N g1->f3", "hop", "Ng1", 4.8801, grasp)
+    report = MoveReport(chess.STARTING_FEN, "g1f3", "g1f310000", "hop", success=True,
+                        duration=6.4123, speed=0.6, steps=[step], planning_wall=1.2,
+                        simulation_wall=3.2, fen_after="after")
+    data = report.to_dict()
+    assert data["fen_after"] == "after" and data["duration_s"] == 6.412
+    assert data["steps"][0]["grasp"]["finger_gap_mm"] == 6.98
+    assert data["steps"][0]["duration_s"] == 4.88 and data["grasps_ok"]
+    assert report.real_time_factor == pytest.approx(6.4123 / 3.2)
+    text = summary(report)
+    assert text.startswith("g1f310000 (hop) ok in 6.41 s sim at speed 0.6; grasps ok")
+    failed = MoveReport(chess.STARTING_FEN, "e2e4", "e2e400000", "slide", error="it fell")
+    assert summary(failed).endswith(": it fell") and "FAILED" in summary(failed)
+    assert failed.to_dict()["fen_after"] is None
