@@ -200,7 +200,7 @@ def test_the_help_tells_the_cost_and_the_options() -> None:
     for name in ("move", "gesture"):
         text = " ".join(subparsers[name].format_help().split())
         assert "--video-size WxH" in text and "640x360" in text
-        assert "about 7x the simulation's own time" in text
+        assert "several times the simulation's own time" in text and "about 7x" in text
     assert "a game can reach" in " ".join(subparsers["move"].format_help().split())
 
 

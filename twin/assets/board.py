@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from twin import board_geometry, config
+from twin import board_geometry, config, images
 
 #: Texture pixels per metre of board: 1920 px over 480 mm, so that every edge of the board, its
 #: squares (200 px) and its markers (100 px) falls exactly on a texel edge. A marker drawn a
@@ -117,8 +117,6 @@ def _draw_coordinates(img: np.ndarray, px_per_m: float, colour: tuple[int, int, 
 
 
 def encode_png(rgb: np.ndarray) -> bytes:
-    """Encode an RGB image as PNG bytes (for MjSpec's in-memory assets)."""
-    ok, buf = cv2.imencode(".png", np.ascontiguousarray(rgb[..., ::-1]))
-    if not ok:
-        raise ValueError("PNG encoding failed")
-    return buf.tobytes()
+    """Encode an RGB image as PNG bytes (for MjSpec's in-memory assets), at OpenCV's default
+    compression (:func:`twin.images.encode_png`)."""
+    return images.encode_png(images.rgb_to_bgr(rgb), compression=None)

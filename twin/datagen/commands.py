@@ -148,6 +148,9 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     _check_out_folder(out, "the data set folder")
     cfg = _config(args)
     from twin.datagen.run import generate
+    from twin.scenes.render import check_image_size
+
+    check_image_size(cfg.width, cfg.height)  # before the manifest is written
 
     report = generate(args.out, cfg, workers=workers, resume=args.resume,
                       progress=not args.no_progress, notify=_note)

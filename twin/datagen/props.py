@@ -15,6 +15,7 @@ import numpy as np
 
 from twin import config
 from twin.datagen.randomize import DISTRACTOR_KINDS, TABLE_LOOKS, WALL_LOOKS
+from twin.images import encode_png
 from twin.scenes.builder import PARKED_GROUP, PIECE_GROUP, POOL_PARK_Z
 
 #: Side of the procedural textures (px).
@@ -88,9 +89,7 @@ def _add_looks(spec: mujoco.MjSpec) -> None:
                 continue
             name = f"{prefix}_{look}"
             if f"dg_{look}.png" not in assets:
-                ok, png = cv2.imencode(".png", texture(look))
-                assert ok
-                assets[f"dg_{look}.png"] = png.tobytes()
+                assets[f"dg_{look}.png"] = encode_png(texture(look), compression=None)
             spec.add_texture(name=name, type=mujoco.mjtTexture.mjTEXTURE_2D, file=f"dg_{look}.png")
             material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = name
     spec.assets = assets

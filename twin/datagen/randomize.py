@@ -28,13 +28,13 @@ WALL_LOOKS = ("plain", "speckle")
 LIGHTS = ("key", "fill", "ceiling")
 
 # Colour palettes (linear RGB in [0, 1]).
-_WHITE_PIECES = {"ivory": (0.93, 0.87, 0.74), "boxwood": (0.86, 0.72, 0.50),
+WHITE_PIECES = {"ivory": (0.93, 0.87, 0.74), "boxwood": (0.86, 0.72, 0.50),
                  "maple": (0.95, 0.88, 0.72), "white_plastic": (0.94, 0.94, 0.92)}
-_BLACK_PIECES = {"ebony": (0.08, 0.06, 0.05), "rosewood": (0.22, 0.12, 0.07),
+BLACK_PIECES = {"ebony": (0.08, 0.06, 0.05), "rosewood": (0.22, 0.12, 0.07),
                  "walnut": (0.30, 0.19, 0.11), "black_plastic": (0.06, 0.06, 0.07)}
-_TABLE_COLOURS = ((0.86, 0.86, 0.84), (0.72, 0.72, 0.72), (0.80, 0.75, 0.65), (0.38, 0.39, 0.41),
+TABLE_COLOURS = ((0.86, 0.86, 0.84), (0.72, 0.72, 0.72), (0.80, 0.75, 0.65), (0.38, 0.39, 0.41),
                   (0.62, 0.47, 0.32), (0.55, 0.58, 0.60))
-_WALL_COLOURS = ((0.92, 0.92, 0.90), (0.85, 0.85, 0.82), (0.72, 0.74, 0.76), (0.78, 0.82, 0.86),
+WALL_COLOURS = ((0.92, 0.92, 0.90), (0.85, 0.85, 0.82), (0.72, 0.74, 0.76), (0.78, 0.82, 0.86),
                  (0.86, 0.80, 0.70))
 
 
@@ -292,14 +292,14 @@ def _draw_materials(rng: np.random.Generator) -> dict[str, MaterialParams]:
     tint = np.array([1.0, _u(rng, 0.88, 1.0), _u(rng, 0.72, 0.95)]) * brightness
     board = MaterialParams("printed", [*np.clip(tint, 0, 1).tolist(), 1.0], _u(rng, 0.05, 0.35),
                            _u(rng, 0.1, 0.6))
-    white = _piece_material(rng, _WHITE_PIECES)
-    black = _piece_material(rng, _BLACK_PIECES)
+    white = _piece_material(rng, WHITE_PIECES)
+    black = _piece_material(rng, BLACK_PIECES)
     table_look = TABLE_LOOKS[int(rng.integers(len(TABLE_LOOKS)))]
-    colour = _TABLE_COLOURS[int(rng.integers(len(_TABLE_COLOURS)))]
+    colour = TABLE_COLOURS[int(rng.integers(len(TABLE_COLOURS)))]
     table = MaterialParams(table_look, _jitter(rng, colour, 0.12), _u(rng, 0.02, 0.3),
                            _u(rng, 0.05, 0.4))
     wall_look = WALL_LOOKS[int(rng.integers(len(WALL_LOOKS)))]
-    colour = _WALL_COLOURS[int(rng.integers(len(_WALL_COLOURS)))]
+    colour = WALL_COLOURS[int(rng.integers(len(WALL_COLOURS)))]
     wall = MaterialParams(wall_look, _jitter(rng, colour, 0.06), 0.02, 0.05)
     return {"board": board, "piece_white": white, "piece_black": black, "table": table,
             "wall": wall}

@@ -238,15 +238,15 @@ def domain_gap(domain: RealDomain = REAL_DOMAIN, ranges: Ranges = Ranges()) -> d
                             "x 0.78-1.05, warm wood tones)")
     span("board_specular", domain.board_specular, 0.05, 0.35)
     span("board_shininess", domain.board_shininess, 0.1, 0.6)
-    palette("white_rgb", domain.white_rgb, rz._WHITE_PIECES.values(), 0.08,
+    palette("white_rgb", domain.white_rgb, rz.WHITE_PIECES.values(), 0.08,
             "ivory, boxwood, maple, white plastic, +-8 %")
-    palette("black_rgb", domain.black_rgb, rz._BLACK_PIECES.values(), 0.08,
+    palette("black_rgb", domain.black_rgb, rz.BLACK_PIECES.values(), 0.08,
             "ebony, rosewood, walnut, black plastic, +-8 %")
     span("piece_specular", domain.piece_specular, 0.15, 0.6)
     span("piece_shininess", domain.piece_shininess, 0.2, 0.8)
-    palette("table_rgb", domain.table_rgb, rz._TABLE_COLOURS, 0.12,
+    palette("table_rgb", domain.table_rgb, rz.TABLE_COLOURS, 0.12,
             "lab-table greys, beige and browns, +-12 %")
-    palette("wall_rgb", domain.wall_rgb, rz._WALL_COLOURS, 0.06,
+    palette("wall_rgb", domain.wall_rgb, rz.WALL_COLOURS, 0.06,
             "off-whites, greys, pale blue, beige, +-6 %")
     return gap
 

@@ -364,5 +364,6 @@ def render_game_set(out: str | os.PathLike, pgn: str | os.PathLike, games: Seque
 def _check_size(width: int, height: int) -> None:
     if width < 64 or height < 36:
         raise RealSetError(f"image size {width}x{height} is too small (at least 64x36)")
-    if width > 8192 or height > 8192:
-        raise RealSetError(f"image size {width}x{height} is too large (at most 8192 per side)")
+    from twin.scenes.render import check_image_size
+
+    check_image_size(width, height)

@@ -83,6 +83,7 @@ def _cmd_localize(args: argparse.Namespace) -> int:
                                                     randomized_board_pose, seed_streams)
     from twin.perception.pipeline import localize_in_scene
     from twin.scenes.placement import parse_fen
+    from twin.scenes.render import check_image_size
 
     parse_fen(args.fen)  # fail on a bad FEN before the expensive work
     if (args.width is None) != (args.height is None):
@@ -92,6 +93,7 @@ def _cmd_localize(args: argparse.Namespace) -> int:
     height = args.height if args.height is not None else defaults.height
     if width < 64 or height < 64:
         raise TwinError(f"capture size {width}x{height} is too small (at least 64x64)")
+    check_image_size(width, height)
     camera = CameraSettings(
         width=width,
         height=height,
@@ -335,7 +337,7 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
                   if args.camera else None)
         corners = _read_json_file(args.corners, "corners") if args.corners else None
         if not Path(args.image).is_file():  # before OpenCV, which warns on stderr
-            raise TwinError(f"image not found: {args.image}")
+            raise TwinError(f"cannot read the image {args.image}: no such file")
         image = cv2.imread(args.image, cv2.IMREAD_COLOR)
         if image is None:
             raise TwinError(f"cannot read the image {args.image}")

@@ -40,7 +40,7 @@ SET_TOLERANCE_PX = 3.0
 
 
 def geometry_from_markers(detections: dict[int, np.ndarray], K: np.ndarray | None = None,
-                          width: int = 1920) -> BoardImageGeometry:
+                          width: int = config.CAMERA_WIDTH) -> BoardImageGeometry:
     """Fit the board plane to detected marker corners and return its image geometry.
 
     Args:
@@ -88,7 +88,7 @@ def geometry_from_markers(detections: dict[int, np.ndarray], K: np.ndarray | Non
         geometry = geometry_from_homography(H)
     fitted = np.concatenate([geometry.markers_px[mid] for mid in ids])
     rms = float(np.sqrt(np.mean(np.sum((fitted - img) ** 2, axis=1))))
-    tolerance = FIT_TOLERANCE_PX * width / 1920
+    tolerance = FIT_TOLERANCE_PX * width / config.CAMERA_WIDTH
     if not np.isfinite(rms) or rms > tolerance:
         raise InconsistentMarkersError(f"the markers fit no flat board of the known size (rms "
                                        f"{rms:.2f} px, more than {tolerance:.2f} px)")
@@ -146,7 +146,7 @@ def collect_set_detections(names: Sequence[str], detect: Callable[[str], dict[in
 
 def set_tolerance(width: int) -> float:
     """Return :data:`SET_TOLERANCE_PX` scaled to an image width (px)."""
-    return SET_TOLERANCE_PX * width / 1920
+    return SET_TOLERANCE_PX * width / config.CAMERA_WIDTH
 
 
 def fit_set(found: dict[str, dict[int, np.ndarray]], K: np.ndarray | None, width: int,

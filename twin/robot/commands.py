@@ -149,7 +149,8 @@ def _print_json(report, video: str | None) -> None:
 
 
 def _cmd_gesture(args: argparse.Namespace) -> int:
-    from twin.robot.gestures import GESTURES, UnknownGestureError
+    from twin.robot.errors import UnknownGestureError
+    from twin.robot.gestures import GESTURES
     from twin.scenes.placement import parse_fen
 
     if args.name not in GESTURES:
