@@ -14,6 +14,21 @@ from twin.datagen.settings import GenerationConfig
 LABELLED = GenerationConfig(positions=6, seed=11, width=960, height=540, shard_size=2)
 #: The smallest useful data set, for worker and storage checks (with depth maps).
 SMALL = GenerationConfig(positions=4, seed=5, width=320, height=180, shard_size=2, depth=True)
+#: Two short games, for the game set's names and positions.
+TINY_PGN = """[Event "one"]
+[White "A"]
+[Black "B"]
+[Result "*"]
+
+1. e4 e5 2. Nf3 Nc6 3. Bb5 *
+
+[Event "two"]
+[White "C"]
+[Black "D"]
+[Result "*"]
+
+1. d4 d5 2. c4 dxc4 *
+"""
 
 
 def rows(folder: Path) -> list[dict]:

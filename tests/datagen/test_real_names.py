@@ -12,20 +12,8 @@ from twin.core import piece_square_protocol as protocol
 from twin.datagen.errors import PgnError, RealSetError
 from twin.datagen.real_names import game_image_name, game_positions, select_names
 
-TINY_PGN = """[Event "one"]
-[White "A"]
-[Black "B"]
-[Result "*"]
+from datagen_sets import TINY_PGN
 
-1. e4 e5 2. Nf3 Nc6 3. Bb5 *
-
-[Event "two"]
-[White "C"]
-[Black "D"]
-[Result "*"]
-
-1. d4 d5 2. c4 dxc4 *
-"""
 
 
 @pytest.fixture()

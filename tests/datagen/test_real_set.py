@@ -27,21 +27,9 @@ from twin.datagen.real_set import png_complete, render_game_set, render_piece_sq
 from twin.perception.markers import detect_markers
 from twin.perception.projection import project_board
 
+from datagen_sets import TINY_PGN
+
 W, H = 480, 270
-TINY_PGN = """[Event "one"]
-[White "A"]
-[Black "B"]
-[Result "*"]
-
-1. e4 e5 2. Nf3 Nc6 3. Bb5 *
-
-[Event "two"]
-[White "C"]
-[Black "D"]
-[Result "*"]
-
-1. d4 d5 2. c4 dxc4 *
-"""
 
 
 def _error_line(capsys) -> str:
