@@ -4,6 +4,7 @@ import argparse
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -82,3 +83,31 @@ def test_importing_the_helpers_loads_no_heavy_library():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          timeout=60)
     assert out.stdout.strip() == "[]"
+
+
+def test_numbers_for_seeds_and_rates():
+    import argparse
+
+    from twin.arguments import non_negative_int, positive_float
+
+    assert non_negative_int("0") == 0 and positive_float("1e-3") == 1e-3
+    for parse, text in ((non_negative_int, "-1"), (non_negative_int, "1.5"),
+                        (positive_float, "0"), (positive_float, "nan"), (positive_float, "-2")):
+        with pytest.raises(argparse.ArgumentTypeError):
+            parse(text)
+
+
+def test_writability_is_tried_for_real(tmp_path):
+    """``os.access`` says yes to root on /sys; a real probe does not, and leaves nothing."""
+    from twin.arguments import can_create_in, check_writable, check_writable_dir
+    from twin.errors import OutputError
+
+    assert can_create_in(tmp_path) and list(tmp_path.iterdir()) == []
+    if Path("/sys").is_dir():
+        assert not can_create_in(Path("/sys"))
+        with pytest.raises(OutputError, match="not a writable"):
+            check_writable("/sys/clip.png")
+    with pytest.raises(OutputError, match="too long"):
+        check_writable(tmp_path / ("x" * 300 + ".png"))
+    with pytest.raises(OutputError, match="too long"):
+        check_writable_dir(tmp_path / ("x" * 300))

@@ -8,12 +8,13 @@ standard library and :mod:`twin.errors`, so argument errors come before any heav
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
+import tempfile
 from pathlib import Path
 
 from twin.errors import OutputError
+from twin.files import write_json_atomic
 
 
 def positive_int(text: str) -> int:
@@ -38,27 +39,68 @@ def non_negative_float(text: str) -> float:
     return value
 
 
+def non_negative_int(text: str) -> int:
+    """argparse type: a whole number of at least 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {value}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number above 0."""
+    value = non_negative_float(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"must be above 0, got {text!r}")
+    return value
+
+
 def add_panda_argument(parser: argparse.ArgumentParser) -> None:
     """Add the ``--panda DIR`` option that every scene-building subcommand takes."""
     parser.add_argument("--panda", metavar="DIR", default=None,
                         help="a Menagerie franka_emika_panda folder (default: cache / registry)")
 
 
+def _nearest_existing(path: Path) -> Path:
+    existing = path
+    while not existing.exists():
+        existing = existing.parent
+    return existing
+
+
+def can_create_in(folder: Path) -> bool:
+    """Whether a file can be created in a folder: tried for real (``os.access`` says yes to
+    root everywhere, /proc and /sys included); the probe leaves nothing behind."""
+    if not folder.is_dir() or not os.access(folder, os.W_OK | os.X_OK):
+        return False
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
 def check_writable(path: str | os.PathLike) -> None:
     """Fail before the expensive work if an output file cannot be created.
 
     Raises:
-        OutputError: If ``path`` is a folder, or its nearest existing parent is not a writable
-            folder.
+        OutputError: If ``path`` is a folder, its name is unusable (too long, say), or its
+            nearest existing parent is not a folder a file can be created in.
     """
     out = Path(path)
-    parent = out.parent if str(out.parent) else Path(".")
-    existing = parent
-    while not existing.exists():
-        existing = existing.parent
-    if out.is_dir():
-        raise OutputError(f"cannot write {out}: it is a directory")
-    if not existing.is_dir() or not os.access(existing, os.W_OK):
+    try:
+        if out.is_dir():
+            raise OutputError(f"cannot write {out}: it is a directory")
+        existing = _nearest_existing(out.parent if str(out.parent) else Path("."))
+        writable = can_create_in(existing)
+    except OutputError:
+        raise
+    except OSError as exc:  # a name the system refuses (too long, say)
+        raise OutputError(f"cannot write {out}: {exc.strerror or exc}") from None
+    if not writable:
         raise OutputError(f"cannot write {out}: {existing} is not a writable directory")
 
 
@@ -70,12 +112,16 @@ def check_writable_dir(path: str | os.PathLike) -> None:
             exists) is not a writable folder.
     """
     out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise OutputError(f"cannot write into {out}: it is a file, not a folder")
-    existing = out
-    while not existing.exists():
-        existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+    try:
+        if out.exists() and not out.is_dir():
+            raise OutputError(f"cannot write into {out}: it is a file, not a folder")
+        existing = _nearest_existing(out)
+        writable = can_create_in(existing)
+    except OutputError:
+        raise
+    except OSError as exc:  # a name the system refuses (too long, say)
+        raise OutputError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    if not writable:
         raise OutputError(f"cannot write into {out}: {existing} is not a writable folder")
 
 
@@ -88,6 +134,6 @@ def write_json(path: str | os.PathLike, record: dict) -> None:
     out = Path(path)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(record, indent=2) + "\n")
+        write_json_atomic(out, record, indent=2, fsync=False)
     except OSError as exc:
         raise OutputError(f"cannot write {out}: {exc.strerror or exc}") from None

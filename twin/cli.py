@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import select
 import sys
 from collections.abc import Callable, Sequence
 
@@ -70,12 +71,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         finally:
             sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
     except BrokenPipeError:
+        if not _stdout_closed():
+            raise  # a pipe of the work itself (a worker's, a subprocess's): not the reader's
         # The Python documentation's recipe (signal docs, "Note on SIGPIPE"): point stdout at
         # devnull, so that the interpreter's last flush of what is still buffered succeeds.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         os.close(devnull)
         return EXIT_BROKEN_PIPE
+
+
+def _stdout_closed() -> bool:
+    """Whether standard output is a pipe whose reader has gone (poll reports an error on it)."""
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), 0)
+        return any(event & (select.POLLERR | select.POLLHUP) for _, event in poller.poll(0))
+    except (OSError, ValueError, AttributeError):  # no file descriptor (a test's capture)
+        return True
 
 
 def _run(argv: Sequence[str] | None) -> int:
@@ -87,6 +100,12 @@ def _run(argv: Sequence[str] | None) -> int:
     except TwinError as exc:
         message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"twin: error: {message}", file=sys.stderr)
+        return EXIT_ERROR
+    except BrokenPipeError:
+        raise
+    except OSError as exc:  # an I/O failure in the middle of the work (a full disk, say)
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"twin: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
         print("twin: interrupted", file=sys.stderr)

@@ -2,8 +2,7 @@
 
 Images in the package are uint8 arrays, RGB where they come from the renderer and BGR where
 OpenCV reads or writes them; the functions say which they take. PNGs are written with zlib
-level 1 by default: several times faster than OpenCV's default level for a few per cent more
-bytes.
+level 1 by default (the data sets' format; ``compression=None`` gives OpenCV's own default).
 """
 
 from __future__ import annotations

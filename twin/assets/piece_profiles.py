@@ -20,7 +20,6 @@ from twin.core.piece_shapes import (
     BASE_BEVEL,
     BASE_DISK_HEIGHT,
     GripBand,
-    base_top,
     grip_band,
 )
 

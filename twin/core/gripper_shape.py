@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from twin import config
+from twin.core.transforms import quat_z
 
 #: Set-back of the inner face above the pad (m), beyond the notch's depth.
 UPPER_SETBACK = 0.004
@@ -48,7 +49,7 @@ class Box:
 
     def quat(self) -> tuple[float, float, float, float]:
         """Return the rotation as a MuJoCo (w, x, y, z) quaternion."""
-        return (math.cos(self.yaw / 2), 0.0, 0.0, math.sin(self.yaw / 2))
+        return tuple(float(v) for v in quat_z(self.yaw))
 
 
 def notch_depth() -> float:

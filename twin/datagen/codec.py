@@ -46,7 +46,7 @@ def encode_depth(depth_m: np.ndarray) -> bytes:
 def decode_image(blob: bytes | np.ndarray, flags: int = cv2.IMREAD_UNCHANGED) -> np.ndarray:
     """Decode an encoded image (JPEG / PNG bytes) with OpenCV."""
     buf = np.frombuffer(blob, np.uint8) if isinstance(blob, bytes) else np.asarray(blob, np.uint8)
-    img = cv2.imdecode(buf, flags)
+    img = cv2.imdecode(buf, flags) if buf.size else None  # OpenCV raises on empty input
     if img is None:
         raise ValueError("cannot decode the stored image")
     return img

@@ -20,6 +20,7 @@ import numpy as np
 
 from twin.datagen.errors import DatasetDirError
 from twin.datagen.reader import StoredSample, SyntheticDataset
+from twin.datagen.stats import check_dataset
 
 #: Export formats.
 EXPORT_FORMATS = ("chesscog",)
@@ -63,6 +64,7 @@ def export_chesscog(folder: str | os.PathLike, out: str | os.PathLike) -> int:
         raise DatasetDirError(f"{out} exists and is not an empty folder")
     count = 0
     with SyntheticDataset(folder) as ds:
+        check_dataset(ds, verify=True)  # a damaged shard stops the export before any file
         width = len(str(len(ds.manifest.positions) - 1))
         try:
             for shard in ds.available():

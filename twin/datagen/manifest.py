@@ -98,7 +98,12 @@ def read_manifest(folder: str | os.PathLike) -> Manifest:
         raise DatasetError(f"cannot read {path}: {exc}") from None
     if not isinstance(values, dict) or values.get("format") != FORMAT:
         raise DatasetError(f"{path} is not a {FORMAT} manifest")
-    if int(values.get("format_version", -1)) > FORMAT_VERSION:
+    try:
+        version = int(values.get("format_version", -1))
+    except (TypeError, ValueError):
+        raise DatasetError(f"{path} is damaged: format_version "
+                           f"{values.get('format_version')!r} is not a number") from None
+    if version > FORMAT_VERSION:
         raise DatasetError(f"{path} has a newer format ({values['format_version']}) than this "
                            f"twin reads ({FORMAT_VERSION})")
     try:

@@ -24,7 +24,8 @@ DISTRACTOR_KINDS = ("box", "cylinder", "sphere", "capsule", "box", "cylinder")
 #: Table and wall looks (see :mod:`twin.datagen.props`): a material name per look.
 TABLE_LOOKS = ("plain", "wood", "speckle", "fabric")
 WALL_LOOKS = ("plain", "speckle")
-#: Lights of the scene that the generator drives (:func:`twin.scenes.builder._add_lights`).
+#: Lights of the scene that the generator drives (added by :func:`twin.scenes.builder.build_spec`,
+#: set by :class:`twin.scenes.lights.SceneLights`).
 LIGHTS = ("key", "fill", "ceiling")
 
 # Colour palettes (linear RGB in [0, 1]).

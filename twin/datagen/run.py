@@ -292,6 +292,9 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
     say(plan_text(folder, manifest.config, workers))
     pending_shards(folder, manifest)  # leftover temporary files go first
     remade = recheck_shards(folder, manifest)
+    if remade:  # the manifest must not say complete while a shard is gone
+        manifest.complete = False
+        _write_manifest(folder, manifest)
     for name in remade:
         say(f"datagen: {folder / name} is damaged (it differs from its manifest record): "
             f"making it again")

@@ -27,7 +27,8 @@ from twin.assets import robot
 from twin.core.transforms import Rotation
 from twin.kinematics import views
 
-#: Gauss-Newton steps towards a requested camera pose (the jitter is small: 2 are plenty).
+#: Gauss-Newton steps towards a requested camera pose (the jitter is small; three, kept for
+#: byte-identical data sets).
 STEPS = 3
 
 

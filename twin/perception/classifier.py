@@ -108,6 +108,9 @@ class Classifier:
     def __init__(self, folder: str | os.PathLike, device: str = "auto"):
         if device == "auto":
             device = "cuda" if torch.cuda.is_available() else "cpu"
+        elif device == "cuda" and not torch.cuda.is_available():
+            raise CheckpointError("--device cuda: torch sees no CUDA device on this machine; "
+                                  "use --device cpu or auto")
         self.device = torch.device(device)
         self.folder = Path(folder)
         self.model, self.meta = load_checkpoint(folder, self.device)

@@ -78,7 +78,8 @@ def read_dataset_sample(folder: str | os.PathLike, index: int) -> DatasetSample:
 def _decode_rgb(data: bytes | np.ndarray, where: str) -> np.ndarray:
     import cv2
 
-    image = cv2.imdecode(np.frombuffer(bytes(data), np.uint8), cv2.IMREAD_COLOR)
+    blob = np.frombuffer(bytes(data), np.uint8)
+    image = cv2.imdecode(blob, cv2.IMREAD_COLOR) if blob.size else None  # OpenCV raises on b""
     if image is None:
         raise SampleError(f"{where}: the image cannot be decoded")
     return image[..., ::-1].copy()
@@ -98,12 +99,12 @@ def _read_shard_sample(folder: Path, index: int) -> DatasetSample:
         count = len(manifest["positions"])
         entry = next((e for e in manifest["shards"] if int(e["start"]) <= index < int(e["stop"])),
                      None)
+        shard = None if entry is None else folder / str(entry["file"])
     except (KeyError, TypeError, ValueError) as exc:
         raise SampleError(f"{path} is damaged: {exc}") from None
     if index >= count or entry is None:
         raise SampleError(f"--index {index} is out of range: {folder} holds {count} samples "
                           f"(0..{count - 1})")
-    shard = folder / str(entry["file"])
     where = f"{folder}[{index}] ({shard.name})"
     resume = f"run twin datagen --resume --out {folder} to make it"
     if not shard.is_file():
@@ -166,4 +167,6 @@ def _read_export_sample(folder: Path, labels: dict[int, Path], index: int) -> Da
         raise SampleError(f"{path}: its camera has no board_pose")
     twin = label.get("twin", {}) if isinstance(label, dict) else {}
     fen = twin.get("full_fen") or label.get("fen", "")
+    if not fen:
+        raise SampleError(f"{path} holds no position (no 'fen' in the label)")
     return DatasetSample(_decode_rgb(data, str(path)), camera, str(fen), str(path))

@@ -10,8 +10,7 @@ can be created, by creating it (and any missing folders) and removing them again
 so without that probe a path it cannot write (``/sys/clip.mp4``, a name too long; every folder
 passes ``os.access`` for root) failed only once the simulation had started, with a traceback.
 
-Rendering the frames is the expensive part: at the default size a clip costs about seven times
-the simulation's own time.
+Rendering the frames is the expensive part: see :data:`twin.robot.commands.VIDEO_COST`.
 """
 
 from __future__ import annotations

@@ -68,6 +68,8 @@ def max_image_side() -> int | None:
         context.make_current()
         renderbuffer = int(GL.glGetIntegerv(GL.GL_MAX_RENDERBUFFER_SIZE))
         viewport = min(int(v) for v in GL.glGetIntegerv(GL.GL_MAX_VIEWPORT_DIMS))
+    except Exception:  # noqa: BLE001 - a context that cannot answer: nothing to check against
+        return None
     finally:
         context.free()
     return min(renderbuffer, viewport)

@@ -6,7 +6,7 @@ Two captures of the twin go through it, each with its own parameters passed in:
   :func:`auto_exposure` meters a view on small previews and scales the scene's lights
   (:class:`twin.scenes.lights.SceneLights`) until its highlights do not clip, and
   :func:`add_noise` adds fresh Gaussian noise to every capture.
-* The data generator's images (:mod:`twin.datagen.sample`, :mod:`twin.datagen.real_set`):
+* The data generator's images (:mod:`twin.datagen.sample`, :mod:`twin.datagen.real_render`):
   :class:`Sensor` applies, in the order light meets them, automatic exposure and white balance
   (towards a mean level and towards grey, within limits and partly, as cameras do) with the
   image's exposure and white-balance errors on top, and the response curve (one lookup table per

@@ -11,9 +11,10 @@ import argparse
 import json
 from pathlib import Path
 
-from twin.arguments import positive_int
+from twin.arguments import non_negative_int, positive_float, positive_int
 from twin.errors import TwinError
 from twin.perception.errors import CheckpointError
+from twin.train.errors import TrainOptionError
 
 
 def _epochs(text: str) -> tuple[int, int]:
@@ -33,11 +34,14 @@ def _common(p: argparse.ArgumentParser, resumed: str, epochs_required: bool) -> 
     p.add_argument("--epochs", type=_epochs, default=None, required=epochs_required,
                    metavar="HEAD+ALL",
                    help="epochs of phase 1 (head only) and phase 2 (all weights), e.g. 500+500")
-    p.add_argument("--lr-head", type=float, default=None, help="phase 1 learning rate (1e-3)")
-    p.add_argument("--lr-all", type=float, default=None, help="phase 2 learning rate (1e-4)")
+    p.add_argument("--lr-head", type=positive_float, default=None,
+                   help="phase 1 learning rate (1e-3)")
+    p.add_argument("--lr-all", type=positive_float, default=None,
+                   help="phase 2 learning rate (1e-4)")
     p.add_argument("--batch-size", type=positive_int, default=None, metavar="N",
                    help="crops per step (32)")
-    p.add_argument("--seed", type=int, default=None, help="seed of every random draw (0)")
+    p.add_argument("--seed", type=non_negative_int, default=None,
+                   help="seed of every random draw (0)")
     p.add_argument("--amp", action="store_true", default=None,
                    help="bf16 autocast (faster on GPUs and on CPUs with AMX or AVX512-BF16; "
                         "slower on others, where a warning says so)")
@@ -70,7 +74,7 @@ def register(subparsers) -> None:
     p.add_argument("--pretrained", default=None, metavar="imagenet|FILE",
                    help="start from ImageNet weights: torchvision's (cache/download) or a local "
                    "state-dict file (default: from scratch)")
-    p.add_argument("--input-scale", type=float, default=None, metavar="S",
+    p.add_argument("--input-scale", type=positive_float, default=None, metavar="S",
                    help="network input as a share of the crop size (default: the arch's)")
     p.add_argument("--chunk-images", type=positive_int, default=None, metavar="N",
                    help="images decoded per chunk; the unit of resume (default 64)")
@@ -113,7 +117,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
     settings = train_config_dict(args)  # every check before torch is imported
     from twin.train.trainer import TrainConfig, train_on_dataset
 
-    cfg = TrainConfig.from_dict(settings)
+    try:
+        cfg = TrainConfig.from_dict(settings)
+    except (TypeError, ValueError, KeyError) as exc:  # a damaged config.json of a resumed run
+        raise TrainOptionError(f"{Path(args.out) / 'config.json'} does not describe a training "
+                               f"run: {exc}") from None
     summary = train_on_dataset(cfg, args.out, resume=args.resume, progress=not args.no_progress)
     best = summary["best"]
     _print(summary, args.json, [

@@ -21,6 +21,7 @@ import json
 import os
 from pathlib import Path
 
+from twin.arguments import can_create_in
 from twin.errors import OutputError
 from twin.perception.errors import TrainingDataError
 from twin.train.errors import TrainOptionError
@@ -84,21 +85,31 @@ def absolute_path(path: str | os.PathLike) -> str:
 def check_output_folder(out: str | os.PathLike, option: str = "--out") -> Path:
     """Fail unless a run's output folder exists as a writable folder or can be created.
 
+    Writability is tried for real (:func:`twin.arguments.can_create_in`): ``os.access`` says
+    yes to root everywhere.
+
     Raises:
-        OutputError: ``out`` is a file, or its nearest existing parent is not a writable folder.
+        OutputError: ``out`` is a file, a name the system refuses, or its nearest existing
+            parent is not a writable folder.
     """
     folder = Path(out).expanduser()
-    if folder.exists():
-        if not folder.is_dir():
-            raise OutputError(f"{option} {out}: not a folder")
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise OutputError(f"{option} {out}: the folder is not writable")
-        return folder
-    existing = folder.absolute().parent
-    while not existing.exists():
-        existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
-        raise OutputError(f"{option} {out}: cannot create it, {existing} is not a writable folder")
+    try:
+        if folder.exists():
+            if not folder.is_dir():
+                raise OutputError(f"{option} {out}: not a folder")
+            if not can_create_in(folder):
+                raise OutputError(f"{option} {out}: the folder is not writable")
+            return folder
+        existing = folder.absolute().parent
+        while not existing.exists():
+            existing = existing.parent
+        if not can_create_in(existing):
+            raise OutputError(f"{option} {out}: cannot create it, {existing} is not a writable "
+                              f"folder")
+    except OutputError:
+        raise
+    except OSError as exc:  # a name the system refuses (too long, say)
+        raise OutputError(f"{option} {out}: {exc.strerror or exc}") from None
     return folder
 
 
@@ -109,9 +120,12 @@ def check_input_folder(path: str | os.PathLike, option: str) -> Path:
         TrainingDataError: ``path`` is not there or is not a folder.
     """
     folder = Path(path).expanduser()
-    if not folder.is_dir():
-        what = "not a folder" if folder.exists() else "no such folder"
-        raise TrainingDataError(f"{option} {path}: {what}")
+    try:
+        if not folder.is_dir():
+            what = "not a folder" if folder.exists() else "no such folder"
+            raise TrainingDataError(f"{option} {path}: {what}")
+    except OSError as exc:  # a name the system refuses (too long, say)
+        raise TrainingDataError(f"{option} {path}: {exc.strerror or exc}") from None
     return folder
 
 
