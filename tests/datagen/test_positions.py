@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from twin.datagen import positions as P
-from twin.datagen.errors import NotEnoughPositionsError, PgnError
+from twin.core.pgn import PgnError
+from twin.datagen.errors import NotEnoughPositionsError
 
 PGN = """[Event "A"]
 [White "x"]

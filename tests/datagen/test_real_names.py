@@ -9,7 +9,8 @@ import chess
 import pytest
 
 from twin.core import piece_square_protocol as protocol
-from twin.datagen.errors import PgnError, RealSetError
+from twin.core.pgn import PgnError
+from twin.datagen.errors import RealSetError
 from twin.datagen.real_names import game_image_name, game_positions, select_names
 
 from datagen_sets import TINY_PGN

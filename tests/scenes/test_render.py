@@ -20,6 +20,8 @@ from twin.scenes.render import (CAMERA_FORMAT, Occlusion, SceneRenderer, camera_
                                 check_image_size, extrinsics, intrinsics, max_image_side,
                                 occlusion, write_png)
 
+from pinhole import project
+
 SIZE = (320, 180)
 
 
@@ -96,13 +98,6 @@ def test_a_geom_of_the_group_above_the_table_top_turns_the_culling_off():
         assert _differing(a, full.render("ready", *SIZE)) == 0
 
 
-def _project(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
-    T_cam_world = np.linalg.inv(T_world_cam)
-    cam = points_world @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
-    px = cam @ K.T
-    return px[:, :2] / px[:, 2:3]
-
-
 def test_hover_view_shows_the_four_markers_where_the_camera_model_puts_them(start_scene):
     width, height = 960, 540
     with SceneRenderer(start_scene) as renderer:
@@ -114,7 +109,7 @@ def test_hover_view_shows_the_four_markers_where_the_camera_model_puts_them(star
     T = extrinsics(start_scene, "hover")
     pose = start_scene.config.board_pose
     for marker_corners, marker_id in zip(corners, ids.ravel()):
-        truth = _project(board_geometry.board_to_world(
+        truth = project(board_geometry.board_to_world(
             board_geometry.marker_corners_board(int(marker_id)), pose), K, T)
         # Same corner order as OpenCV's, and the intrinsics agree with MuJoCo's projection.
         assert np.abs(marker_corners[0] - truth).max() < 1.5

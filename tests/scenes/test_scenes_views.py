@@ -15,6 +15,8 @@ from twin.scenes import views
 from twin.scenes.builder import PANDA_PREFIX, SceneConfig, build_scene
 from twin.scenes.render import SceneRenderer, camera_name, extrinsics, intrinsics
 
+from pinhole import project
+
 EMPTY_FEN = "8/8/8/8/8/8/8/8 w - - 0 1"
 
 
@@ -24,13 +26,6 @@ def test_the_views_are_the_robot_views_the_hand_and_the_overview(start_scene):
     assert len(set(views.VIEWS)) == len(views.VIEWS)
     for view in views.VIEWS:  # every view is a camera of the scene
         assert start_scene.model.camera(camera_name(start_scene, view)).id >= 0
-
-
-def _project(points_world: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> np.ndarray:
-    T_cam_world = np.linalg.inv(T_world_cam)
-    cam = points_world @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
-    px = cam @ K.T
-    return px[:, :2] / px[:, 2:3]
 
 
 def test_each_occupied_square_changes_its_region_of_the_ready_view(start_scene):
@@ -46,7 +41,7 @@ def test_each_occupied_square_changes_its_region_of_the_ready_view(start_scene):
     for square in chess.SQUARES:
         centre = board_geometry.square_centre_board(square)
         quad = centre + np.array([[-half, -half], [half, -half], [half, half], [-half, half]])
-        px = _project(board_geometry.board_to_world(quad, pose), K, T)
+        px = project(board_geometry.board_to_world(quad, pose), K, T)
         mask = np.zeros((height, width), np.uint8)
         cv2.fillConvexPoly(mask, np.rint(px).astype(np.int32), 1)
         assert mask.sum() > 50, f"{chess.square_name(square)} is too small in the ready view"

@@ -95,7 +95,7 @@ def _add_generate_options(p: argparse.ArgumentParser) -> None:
 
 def _requested(args: argparse.Namespace) -> dict:
     """Return the config values the user gave on the command line."""
-    from twin.datagen.errors import PgnError
+    from twin.core.pgn import PgnError
 
     given = {"positions": args.positions, "seed": args.seed, "width": args.width,
              "height": args.height, "shard_size": args.shard_size,

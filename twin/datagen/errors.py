@@ -1,15 +1,13 @@
 """Errors of the synthetic data generator; each is a :class:`twin.errors.TwinError`.
 
-:class:`PgnError` is the PGN reader's (:mod:`twin.core.pgn`), imported here with the others the
-generator raises.
+A PGN file that cannot be read raises the PGN reader's own :class:`twin.core.pgn.PgnError`.
 """
 
 from __future__ import annotations
 
-from twin.core.pgn import PgnError
 from twin.errors import OutputError, TwinError
 
-__all__ = ["DatagenError", "PgnError", "NotEnoughPositionsError", "DatasetDirError",
+__all__ = ["DatagenError", "NotEnoughPositionsError", "DatasetDirError",
            "DiskFullError", "DatasetError", "RealSetError"]
 
 

@@ -343,7 +343,7 @@ def render_game_set(out: str | os.PathLike, pgn: str | os.PathLike, games: Seque
     photos ``g{game}_p{ply:03d}.png``.
 
     Raises:
-        twin.datagen.errors.PgnError: See :func:`game_positions`.
+        twin.core.pgn.PgnError: See :func:`game_positions`.
         RealSetError, twin.datagen.errors.DatasetDirError: See :func:`render_piece_square`.
     """
     _check_size(width, height)
