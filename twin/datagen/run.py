@@ -79,7 +79,8 @@ def prepare(folder: str | os.PathLike, cfg: GenerationConfig | None, resume: boo
     Raises:
         DatasetDirError: If the folder holds something else, or a data set while ``resume`` is
             not set, or one made with other settings, or no data set while ``resume`` is set.
-        twin.core.pgn.PgnError, twin.datagen.errors.NotEnoughPositionsError: For bad positions input.
+        twin.core.pgn.PgnError, twin.datagen.errors.NotEnoughPositionsError: For bad positions
+            input.
         DiskFullError: If the manifest cannot be written for lack of space.
     """
     folder = Path(folder)
