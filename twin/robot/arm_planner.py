@@ -132,13 +132,22 @@ class ArmPlanner:
         ik: The IK solver (default: a new :class:`HandIK`).
         seeds: Start configurations to try.
         board_yaw: The board's yaw in the world (rad): the hand's yaws follow its diagonals.
+        hand_yaws: The hand's candidate yaws on the board (default :data:`YAWS`, the board's
+            diagonals; :data:`~twin.core.motion_config.REAL_HAND_YAWS` closes the fingers
+            along the ranks, as the real robot does).
     """
 
     def __init__(self, ik: HandIK | None = None,
-                 seeds: tuple[tuple[float, ...], ...] = SEEDS, board_yaw: float = 0.0) -> None:
+                 seeds: tuple[tuple[float, ...], ...] = SEEDS, board_yaw: float = 0.0,
+                 hand_yaws: tuple[float, ...] = YAWS) -> None:
         self.ik = ik or HandIK()
         self.seeds = tuple(np.asarray(s, dtype=float) for s in seeds)
-        self.yaws = tuple(y + board_yaw for y in YAWS)
+        self.hand_yaws = tuple(hand_yaws)
+        self.set_board_yaw(board_yaw)
+
+    def set_board_yaw(self, board_yaw: float) -> None:
+        """Turn the hand's candidate yaws with the board's (believed) yaw (rad)."""
+        self.yaws = tuple(y + board_yaw for y in self.hand_yaws)
 
     def start_candidates(self, point: np.ndarray, q_current: np.ndarray | None,
                          yaws: tuple[float, ...] | None = None) -> list[tuple[np.ndarray, float]]:

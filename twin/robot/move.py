@@ -9,7 +9,9 @@ into steps (:func:`twin.core.plan.plan_move`), turns each step into a chain of w
 :class:`~twin.kinematics.errors.UnreachablePoseError` with the robot still at rest. A slide that
 no arm configuration can follow along the board is carried as a hop (reported). It then executes
 the chains in physics (:class:`~twin.robot.runner.MotionRunner`), returns to the start pose and
-verifies the outcome from the simulator's truth (:mod:`twin.robot.verify`). A failed grasp or a
+verifies the outcome from the simulator's truth (:mod:`twin.robot.verify`). Every target comes
+from the robot's belief (:class:`~twin.robot.world_model.WorldModel`: the board it localized,
+where it believes the pieces stand); the truth only runs the physics and scores. A failed grasp or a
 physics blow-up stops the move and is reported in :class:`MoveReport`, never passed.
 """
 
@@ -39,6 +41,7 @@ from twin.robot.runner import MotionRunner
 from twin.robot.trajectory import joint_move
 from twin.robot.verify import Verification, piece_positions, verify_position
 from twin.robot.waypoints import Grip, step_chain
+from twin.robot.world_model import WorldModel
 
 
 @dataclass
@@ -77,6 +80,7 @@ class MoveReport:
         fen: The position before the move.
         fen_after: The position after it, once the simulator's truth confirms it (None when
             the move failed: the board is then not known to be in it).
+        belief: What the motion was planned from (``truth`` or ``localized``).
         uci: The move.
         code: Its robot move code (UCI + hop, capture, castling, en passant, promotion flags).
         kind: The move's kind for statistics (``slide``, ``hop``, ``capture``, ``castling``,
@@ -106,6 +110,7 @@ class MoveReport:
     planning_wall: float = 0.0
     simulation_wall: float = 0.0
     fen_after: str | None = None
+    belief: str = "truth"
 
     @property
     def grasps_ok(self) -> bool:
@@ -121,7 +126,7 @@ class MoveReport:
         """Return a JSON-ready dict."""
         return {
             "fen": self.fen, "fen_after": self.fen_after, "uci": self.uci, "code": self.code,
-            "kind": self.kind,
+            "kind": self.kind, "belief": self.belief,
             "success": self.success, "duration_s": round(self.duration, 3), "speed": self.speed,
             "error": self.error,
             "grasps_ok": self.grasps_ok,
@@ -203,11 +208,14 @@ def collision_penalty(runner: MotionRunner, piece: str, piece_type: chess.PieceT
 
 
 def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
-                registry: PieceRegistry) -> list[tuple[PlannedChain, str]]:
-    """Plan every step of a legal move, from the arm's current configuration.
+                registry: PieceRegistry, world: WorldModel) -> list[tuple[PlannedChain, str]]:
+    """Plan every step of a legal move from the robot's belief, from the arm's configuration.
 
-    Each step's plan is chosen among the planner's candidates by its collisions with the pieces
-    as the earlier steps leave them (:func:`collision_penalty`).
+    Every target comes from ``world`` (the board pose the robot believes, where it believes each
+    piece stands, its compensation); the runner's :attr:`~MotionRunner.arm_error` (the
+    simulated arm's own positioning error, zero by default) is added as the real arm would add
+    it. Each step's plan is chosen among the planner's candidates by its collisions with the
+    pieces as the earlier steps leave them (:func:`collision_penalty`).
 
     Returns:
         (planned chain, how it is carried out) per step.
@@ -215,7 +223,9 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
     Raises:
         UnreachablePoseError: If a step cannot be planned.
     """
-    pose = runner.scene.config.board_pose
+    pose = world.board_pose
+    offset = world.commanded_offset() + runner.arm_error
+    runner.planner.set_board_yaw(pose.yaw)
     book = registry.copy()
     planned: list[tuple[PlannedChain, str]] = []
     q = runner.executor.arm_q()
@@ -223,11 +233,9 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
     steps = plan_move(board, move)
     for index, step in enumerate(steps):
         name = book.name_for(step)
-        source_xy = None
-        if step.kind == "place_reserve":
-            source_xy = runner.scene.piece_pose(name)[0][:2]
+        source_xy = world.piece_at(name, step.source)
         chain = step_chain(step, name, pose, source_xy=source_xy,
-                           captured_index=len(book.captured))
+                           captured_index=len(book.captured), offset=offset)
         final = None if step.target is None else square_centre_world(step.target, pose)
         last = index == len(steps) - 1
         penalty = collision_penalty(runner, name, step.piece.piece_type, q, dict(overrides),
@@ -237,7 +245,7 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
         except UnreachablePoseError:
             if step.kind != "slide":
                 raise
-            chain = step_chain(step, name, pose, as_hop=True)
+            chain = step_chain(step, name, pose, source_xy=source_xy, as_hop=True, offset=offset)
             result = runner.planner.plan(chain, q, penalty)
         planned.append((result, chain.kind))
         book.apply(step, name)
@@ -247,7 +255,8 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
 
 
 def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | str,
-                 registry: PieceRegistry | None = None) -> MoveReport:
+                 registry: PieceRegistry | None = None,
+                 world: WorldModel | None = None) -> MoveReport:
     """Carry out a move in physics and verify it (see the module docstring).
 
     Args:
@@ -255,6 +264,8 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
         board: The position before the move (left unchanged).
         move: The move (python-chess or UCI).
         registry: Which body stands where (default: the scene as built); updated in place.
+        world: What the robot believes and plans from (default: the oracle,
+            :meth:`WorldModel.oracle`, the board where the scene was built).
 
     Returns:
         The report; ``success`` is False after a failed grasp, a blow-up or a failed check.
@@ -274,7 +285,9 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
     report = MoveReport(board.fen(), move.uci(), str(code), move_kind(board, move, code),
                         speed=runner.speed)
     wall = wallclock.perf_counter()
-    planned = plan_chains(runner, board, move, registry)
+    world = world if world is not None else WorldModel.oracle(runner.scene)
+    report.belief = world.source
+    planned = plan_chains(runner, board, move, registry, world)
     report.planning_wall = wallclock.perf_counter() - wall
     before = piece_positions(runner.scene)
     handled: set[str] = set()

@@ -74,6 +74,10 @@ class MotionRunner:
                                         self.executor.finger_qpos)
         self.home = self.executor.arm_q()
         self.open_gap = config.GRIPPER_OPEN_WIDTH
+        #: The simulated arm's absolute positioning error: a world (3,) offset (m) the physical
+        #: arm adds to every commanded TCP target (zero: it goes exactly where commanded). It is
+        #: part of the truth, not of the robot's belief.
+        self.arm_error = np.zeros(3)
 
     # ----------------------------------------------------------------------------------------
     @property

@@ -154,20 +154,38 @@ def hop_items(source_xy: np.ndarray, source_surface: float, target_xy: np.ndarra
     ]
 
 
+def translate_items(items: tuple[Item, ...], offset: np.ndarray) -> tuple[Item, ...]:
+    """Return chain items with every line moved by a world offset (m)."""
+    offset = np.asarray(offset, dtype=float)
+    return tuple(Line(i.start + offset, i.end + offset, i.label, i.holding)
+                 if isinstance(i, Line) else i for i in items)
+
+
 def step_chain(step: Step, piece_name: str, pose: config.BoardPose, *,
                source_xy: np.ndarray | None = None, captured_index: int = 0,
-               as_hop: bool = False) -> Chain:
+               as_hop: bool = False, offset: np.ndarray | None = None) -> Chain:
     """Return the chain of a planned step.
 
     Args:
         step: The step (:func:`twin.core.plan.plan_move`).
         piece_name: The placement name of the piece it handles.
         pose: The board's pose.
-        source_xy: Where the piece stands, for a reserve piece (world x, y); board pieces are
-            taken at their square's centre, as the real robot does.
+        source_xy: Where the piece stands (world x, y): required for a reserve piece; for a
+            board piece, where the robot believes it stands (default: its square's centre,
+            as the real robot assumes).
         captured_index: How many pieces are in the capture box already (spreads the drops).
         as_hop: Carry a slide's piece like a hop instead.
+        offset: A world (3,) offset added to every point (the robot's compensation of its
+            system error, and in simulation the arm's own positioning error).
     """
+    chain = _step_chain(step, piece_name, pose, source_xy, captured_index, as_hop)
+    if offset is None or not np.any(offset):
+        return chain
+    return Chain(chain.step, translate_items(chain.items, offset), chain.piece_name, chain.kind)
+
+
+def _step_chain(step: Step, piece_name: str, pose: config.BoardPose,
+                source_xy: np.ndarray | None, captured_index: int, as_hop: bool) -> Chain:
     piece_type = step.piece.piece_type
     board_z = pose.z
     carry = board_z + grasp_geometry.approach_height(piece_type)
@@ -176,7 +194,7 @@ def step_chain(step: Step, piece_name: str, pose: config.BoardPose, *,
             raise ValueError("a reserve piece needs its position")
         items = hop_items(source_xy, 0.0, square_xy(step.target, pose), board_z, piece_type, carry)
         return Chain(step, tuple(items), piece_name, "place_reserve")
-    src = square_xy(step.source, pose)
+    src = square_xy(step.source, pose) if source_xy is None else np.asarray(source_xy)[:2]
     if step.kind == "remove":
         items = hop_items(src, board_z, box_drop_xy(captured_index), 0.0, piece_type, carry,
                           drop=True)
