@@ -64,7 +64,7 @@ releases at the slide height, dropping the piece 4 mm; the twin's light pieces, 
 down (a short vertical line) before it opens."""
 PAD_HALF_HEIGHT = config.FINGER_NOTCH_HEIGHT / 2
 """m (0.010): half the height of the notched pad; the TCP is at the pad's centre."""
-BASE_DISK_CLEARANCE = 0.0005
+BASE_DISK_CLEARANCE = 0.002
 """m, twin default: the pad's lower edge stays this far above a grasped piece's base disk."""
 
 # --------------------------------------------------------------------------------------------
@@ -73,6 +73,11 @@ BASE_DISK_CLEARANCE = 0.0005
 HAND_YAW = math.radians(45.0)
 """rad, twin default: a direction (from the world's +x) along which the fingers close; the
 planner also uses it turned by multiples of 90 deg (the board's other diagonal, both senses)."""
+
+REAL_HAND_YAWS = (0.0, math.pi)
+"""rad: the real robot's hand yaws, the fingers closing along the ranks (the board's x). The grasp
+benchmark uses them, as the paper's experiment did: with no neighbouring pieces, the open
+fingers have room along the rank, and the fingers' long capture range lies along x."""
 
 # --------------------------------------------------------------------------------------------
 # Gripper.
