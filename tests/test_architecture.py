@@ -24,7 +24,7 @@ FLOORS = {
     "scenes": 3,
     "perception": 4, "robot": 4, "datagen": 4,
     "train": 5,
-    "game": 6, "envs": 6,
+    "closedloop": 6, "game": 6, "envs": 6,
     "cli": 7,
 }
 #: Imports allowed between units of one floor (importer, imported).

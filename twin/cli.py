@@ -35,6 +35,7 @@ SUBCOMMAND_MODULES = (
     "twin.assets.commands",
     "twin.perception.commands",
     "twin.robot.commands",
+    "twin.closedloop.commands",
     "twin.datagen.commands",
     "twin.train.commands",
 )

@@ -91,6 +91,63 @@ JOINT_JERK_LIMITS = (7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0)  
 CARTESIAN_VELOCITY_LIMIT = 1.7  # m/s (SPEC)
 
 # --------------------------------------------------------------------------------------------
+# The grasp experiment (SPEC, "Measured on the real robot", the paper's Table 3 and Fig. 12)
+# --------------------------------------------------------------------------------------------
+GRASP_PIECES = ("pawn", "king")  # SPEC
+GRASP_SQUARES = ("a1", "a8", "h1", "h8")  # SPEC
+GRASP_SHIFTS = ("centre", "halfway", "edge")  # SPEC ("halfway" defined in twin.core.grasp_shifts)
+GRASP_DIRECTIONS = ("left", "right", "up", "down")  # SPEC; "up" is +y, away from the base
+GRASP_TRIALS = 10  # SPEC: 10 trials per condition
+GRASP_ACCURATE = 10  # SPEC: "accurate" is 10/10 successful trials
+GRASP_REMEDIED = 8  # SPEC: "remedied" 8-9/10; "missed" 0-7/10; success = accurate or remedied
+SYSTEM_ERROR_COMPENSATION = (0.0055, 0.010)  # m, world (x, y) added to targets (SPEC)
+#: The paper's Table 3 (SPEC): fraction of conditions that were accurate or remedied.
+PAPER_TABLE3 = {
+    "pawn": {"centre": 1.00, "shifted": 0.65, "halfway": 0.75, "edge": 0.31, "left": 0.75,
+             "right": 0.88, "up": 0.00, "down": 0.50},
+    "king": {"centre": 1.00, "shifted": 0.78, "halfway": 1.00, "edge": 0.31, "left": 0.63,
+             "right": 0.88, "up": 0.50, "down": 0.63},
+}
+#: Number of conditions behind each Table 3 column (SPEC).
+PAPER_TABLE3_N = {"centre": 4, "shifted": 32, "halfway": 16, "edge": 16, "left": 8, "right": 8,
+                  "up": 8, "down": 8}
+
+# --------------------------------------------------------------------------------------------
+# Error model: what separates the robot's belief from the truth (twin.closedloop.error_model).
+# Each source is drawn afresh for every grasp trial: a Gaussian with the mean and standard
+# deviation below. The paper gives none of these; the values are twin defaults from the
+# sources named, and those marked FITTED come from the documented fit to Table 3
+# (docs/grasping.md, benchmarks/grasp_fit.py): with the compensation above, they reproduce the
+# paper's trend (edge and "up" worst).
+# --------------------------------------------------------------------------------------------
+#: Hand-eye calibration, systematic translation error (m), in the camera's optical frame (x
+#: right, y down, z forward). FITTED: in the hover view it moves the localized board by
+#: HAND_EYE_BIAS_BOARD_PLANE (world x, y).
+HAND_EYE_BIAS_BOARD_PLANE = (-0.0045, -0.0135)  # m, FITTED (docs/grasping.md)
+#: Random part of the hand-eye translation error, per axis across the optical axis (m). FITTED.
+#: (Along the optical axis the translation error is a depth error: the board-height source.)
+HAND_EYE_TRANSLATION_SIGMA = 0.002
+#: Hand-eye rotation error per axis (deg): twin default, the residual an eye-in-hand calibration
+#: with a printed target typically leaves (tenths of a degree).
+HAND_EYE_ROTATION_SIGMA_DEG = 0.1
+#: Camera intrinsics error: relative focal-length error and principal-point error (px), twin
+#: defaults for a factory-calibrated stereo camera (the ZED2 ships calibrated).
+FOCAL_LENGTH_SIGMA = 0.001
+PRINCIPAL_POINT_SIGMA_PX = 2.0
+#: Board-height error (m): the table's and markers' height as believed; twin default. The
+#: fingertips clear the board by about 3 mm at the grasp, so every error in height counts: a
+#: focal-length error of 0.1 % alone misjudges the board's height by 0.6 mm from the hover view.
+BOARD_HEIGHT_SIGMA = 0.0005
+#: Arm positioning error per axis (m): the Panda's absolute accuracy at the board. Franka gives
+#: its repeatability (+-0.1 mm), not its absolute accuracy; half a millimetre is the twin default.
+ARM_POSITION_SIGMA = 0.0005
+#: Image noise of the hover captures: Gaussian sensor noise (8-bit gray levels), twin default.
+IMAGE_NOISE_LEVELS = 2.0
+#: Depth noise of the hand camera's look for re-centring (relative to depth), twin default (the
+#: ZED2's depth error grows with distance; about 1 % at short range).
+DEPTH_NOISE_RELATIVE = 0.01
+
+# --------------------------------------------------------------------------------------------
 # Scene layout (twin defaults; the paper gives none of these)
 # --------------------------------------------------------------------------------------------
 # The table top fills every robot view, even jittered (so the room below it is never drawn).

@@ -1,16 +1,12 @@
-"""The ``twin move`` and ``twin gesture`` subcommands: one move or gesture in physics, reported.
+"""The ``twin gesture`` subcommand, and the option helpers ``twin move`` shares with it.
 
-``twin move --fen FEN --move UCI [--speed S] [--video MP4 [--video-size WxH]] [--json]`` builds
-the position's scene, carries the move out (:func:`twin.robot.move.execute_move`) and prints
-whether it succeeded, its duration in simulated time, the grasps' outcomes (the *finger gap*
-where the fingers stopped, ``finger_gap_mm`` in the JSON) and any displaced pieces; the JSON
-also gives the position after the move (``fen_after``). It exits with 0 on success and 1 when
-the move failed in physics. ``twin gesture nod|shake|look|away`` performs a gesture from the
-start pose.
+``twin gesture nod|shake|look|away [--speed S] [--video MP4 [--video-size WxH]] [--json]``
+performs a gesture from the start pose. ``twin move`` plans from the robot's belief, which
+perception makes, so it lives a floor higher (:mod:`twin.closedloop.commands`); it uses the
+speed, video and report helpers here.
 
 Every option is checked before a scene is built: the speed, the video's size, path and
-writer, the FEN, that a game can reach the position (:mod:`twin.robot.position_check`), the
-move's legality; a bad one is one ``twin: error:`` line (exit status 2). MuJoCo and the rest
+writer, the FEN; a bad one is one ``twin: error:`` line (exit status 2). MuJoCo and the rest
 are imported after these checks.
 """
 
@@ -33,7 +29,7 @@ VIDEO_COST = ("rendering it costs several times the simulation's own time with s
               "rendering on a CPU (about 7x on a quiet 2-core machine, 17x on a busy one)")
 
 
-def _speed(text: str) -> float:
+def parse_speed(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
@@ -43,7 +39,7 @@ def _speed(text: str) -> float:
     return value
 
 
-def _video_size(args: argparse.Namespace) -> tuple[int, int]:
+def video_size(args: argparse.Namespace) -> tuple[int, int]:
     """Return the clip's size: ``--video-size`` (which needs ``--video``) or the default."""
     from twin.robot.video import VIDEO_SIZE, VideoOptionError, parse_video_size
 
@@ -54,7 +50,7 @@ def _video_size(args: argparse.Namespace) -> tuple[int, int]:
     return parse_video_size(args.video_size)
 
 
-def _prepare_video(path: str | None, size: tuple[int, int]) -> str | None:
+def prepare_video(path: str | None, size: tuple[int, int]) -> str | None:
     """Check a clip's writer, path and size before any work; return the path (None: none)."""
     if path is None:
         return None
@@ -67,7 +63,7 @@ def _prepare_video(path: str | None, size: tuple[int, int]) -> str | None:
     return path
 
 
-def _scene_config(fen: str, args: argparse.Namespace, size: tuple[int, int] | None):
+def scene_config(fen: str, args: argparse.Namespace, size: tuple[int, int] | None):
     """Return the scene's configuration, its off-screen buffer large enough for the clip."""
     from twin.scenes.builder import DEFAULT_OFFSCREEN, SceneConfig
 
@@ -77,48 +73,7 @@ def _scene_config(fen: str, args: argparse.Namespace, size: tuple[int, int] | No
     return SceneConfig(fen=fen, panda_path=args.panda, offscreen=offscreen)
 
 
-def _cmd_move(args: argparse.Namespace) -> int:
-    from twin.core import movecode
-    from twin.core.hop import require_legal
-    from twin.robot.position_check import require_reachable
-    from twin.scenes.placement import parse_fen
-
-    speed = _speed(args.speed)
-    size = _video_size(args)
-    board = parse_fen(args.fen)
-    require_reachable(board)
-    move = movecode.encode_uci(board, args.move).move  # parses and checks legality first
-    require_legal(board, move)
-    video = _prepare_video(args.video, size)
-
-    from twin.robot.move import execute_move, summary
-    from twin.robot.runner import MotionRunner
-    from twin.scenes.builder import build_scene
-
-    scene = build_scene(_scene_config(board.fen(), args, size if video else None))
-    runner = MotionRunner(scene, speed=speed)
-    report = _run_recorded(runner, video, size, lambda: execute_move(runner, board, move))
-    if args.json:
-        _print_json(report, video)
-    else:
-        print(summary(report))
-        for step in report.steps:
-            grasp = step.grasp
-            outcome = ("grasp ok" if grasp and grasp.success
-                       else f"grasp failed: {grasp.reason}" if grasp else "no grasp")
-            gap = f", finger gap {grasp.finger_gap * 1000:.1f} mm" if grasp else ""
-            print(f"  {step.step} as {step.executed_as}: {step.duration:.2f} s, {outcome}{gap}")
-        if report.verification and report.verification.displaced_mm:
-            moved = ", ".join(f"{k} {v:.1f} mm" for k, v in report.verification.displaced_mm.items())
-            print(f"  displaced: {moved}")
-        if report.fen_after:
-            print(f"  position after: {report.fen_after}")
-        if video:
-            print(f"  video: {video}")
-    return 0 if report.success else EXIT_FAILED
-
-
-def _run_recorded(runner, video: str | None, size: tuple[int, int], action):
+def run_recorded(runner, video: str | None, size: tuple[int, int], action):
     """Run an action of the runner, filming the overview camera into ``video`` if given."""
     recorder = None
     if video:
@@ -140,7 +95,7 @@ def _run_recorded(runner, video: str | None, size: tuple[int, int], action):
     return result
 
 
-def _print_json(report, video: str | None) -> None:
+def print_json(report, video: str | None) -> None:
     """Print a report as JSON, with the video's path if one was written."""
     data = report.to_dict()
     if video:
@@ -155,20 +110,20 @@ def _cmd_gesture(args: argparse.Namespace) -> int:
 
     if args.name not in GESTURES:
         raise UnknownGestureError(f"unknown gesture {args.name!r}: choose one of {', '.join(GESTURES)}")
-    speed = _speed(args.speed)
-    size = _video_size(args)
+    speed = parse_speed(args.speed)
+    size = video_size(args)
     parse_fen(args.fen)
-    video = _prepare_video(args.video, size)
+    video = prepare_video(args.video, size)
 
     from twin.robot.gestures import perform
     from twin.robot.runner import MotionRunner
     from twin.scenes.builder import build_scene
 
-    scene = build_scene(_scene_config(args.fen, args, size if video else None))
+    scene = build_scene(scene_config(args.fen, args, size if video else None))
     runner = MotionRunner(scene, speed=speed)
-    report = _run_recorded(runner, video, size, lambda: perform(runner, args.name))
+    report = run_recorded(runner, video, size, lambda: perform(runner, args.name))
     if args.json:
-        _print_json(report, video)
+        print_json(report, video)
     else:
         status = "ok" if report.success else "FAILED"
         print(f"{report.name} {status} in {report.duration:.2f} s sim (tracking error "
@@ -179,7 +134,7 @@ def _cmd_gesture(args: argparse.Namespace) -> int:
     return 0 if report.success else EXIT_FAILED
 
 
-def _add_video_arguments(parser: argparse.ArgumentParser) -> None:
+def add_video_arguments(parser: argparse.ArgumentParser) -> None:
     from twin.robot.video import VIDEO_FPS, VIDEO_SIZE, VIDEO_SUFFIXES
 
     width, height = VIDEO_SIZE
@@ -193,28 +148,14 @@ def _add_video_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``move`` and ``gesture`` subcommands."""
-    move = subparsers.add_parser("move", help="carry out one chess move with the simulated robot")
-    move.add_argument("--fen", default="startpos",
-                      help="the position, a FEN or 'startpos'; it must be one a game can reach "
-                           "(python-chess's Board.status() valid: one king a side, the side "
-                           "not to move not in check, no pawn on the first or last rank...)")
-    move.add_argument("--move", required=True, help="the move in UCI, e.g. e2e4 or e7e8q")
-    move.add_argument("--speed", default=str(config.SPEED_SCALE),
-                      help=f"speed scale of the joint limits in (0, 1] (default: the real "
-                           f"robot's {config.SPEED_SCALE})")
-    _add_video_arguments(move)
-    move.add_argument("--json", action="store_true", help="print the full report as JSON")
-    add_panda_argument(move)
-    move.set_defaults(func=_cmd_move)
-
+    """Add the ``gesture`` subcommand (``move`` plans from a belief: :mod:`twin.closedloop`)."""
     gesture = subparsers.add_parser("gesture", help="perform a gesture: nod, shake, look or away")
     gesture.add_argument("name", help="nod, shake, look or away")
     gesture.add_argument("--fen", default="startpos",
                          help="the pieces on the board, a FEN or 'startpos' (any placement)")
     gesture.add_argument("--speed", default=str(config.SPEED_SCALE),
                          help="speed scale of the joint limits in (0, 1]")
-    _add_video_arguments(gesture)
+    add_video_arguments(gesture)
     gesture.add_argument("--json", action="store_true", help="print the report as JSON")
     add_panda_argument(gesture)
     gesture.set_defaults(func=_cmd_gesture)

@@ -1,4 +1,5 @@
-"""Tests of twin.robot.commands: the ``twin move`` and ``twin gesture`` command lines."""
+"""Tests of the ``twin move`` and ``twin grasp-bench`` command lines (twin.closedloop.commands),
+and of ``twin gesture`` (twin.robot.commands), which shares their option helpers."""
 
 from __future__ import annotations
 
@@ -22,9 +23,9 @@ PAWN_ON_BACK_RANK = "P3k3/8/8/8/8/8/8/4K3 w - - 0 1"
 
 @pytest.mark.slow
 def test_move_prints_a_json_report(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["move", "--move", "e2e4", "--speed", "1", "--json"]) == 0
+    assert main(["move", "--move", "e2e4", "--speed", "1", "--belief", "truth", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
-    assert report["success"] and report["code"] == "e2e400000"
+    assert report["success"] and report["code"] == "e2e400000" and report["belief"] == "truth"
     assert report["steps"][0]["grasp"]["success"]
     assert report["verification"]["displaced_mm"] == {}
     assert 1.0 < report["duration_s"] < 10.0
@@ -129,8 +130,9 @@ def fake_move(monkeypatch: pytest.MonkeyPatch):
     seen: dict = {}
     grasp = GraspOutcome("Ng1", True, 0.00349, 0.0015, 0.0057, True, True)
 
-    def execute_move(runner, board, move):
+    def execute_move(runner, board, move, world=None):
         seen["move"] = move.uci()
+        seen["world"] = world
         after = board.copy()
         after.push(move)
         return MoveReport(board.fen(), move.uci(), "g1f310000", "hop", success=True,
@@ -166,13 +168,13 @@ def fake_move(monkeypatch: pytest.MonkeyPatch):
 
 
 def test_one_name_for_the_finger_gap_and_the_position_after(fake_move, capsys) -> None:
-    assert main(["move", "--move", "g1f3"]) == 0
+    assert main(["move", "--move", "g1f3", "--belief", "truth"]) == 0
     text = capsys.readouterr().out
     assert "finger gap 7.0 mm" in text and "opening" not in text
     after = chess.Board()
     after.push_uci("g1f3")
     assert f"position after: {after.fen()}" in text
-    assert main(["move", "--move", "g1f3", "--json"]) == 0
+    assert main(["move", "--move", "g1f3", "--belief", "truth", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["steps"][0]["grasp"]["finger_gap_mm"] == 6.98  # the same 7.0 mm, in the JSON
     assert data["fen_after"] == after.fen() and data["speed"] == 0.6
@@ -182,14 +184,15 @@ def test_the_video_size_reaches_the_recorder(fake_move, tmp_path: Path, capsys) 
     from twin.scenes.builder import DEFAULT_OFFSCREEN
 
     clip = str(tmp_path / "m.mp4")
-    assert main(["move", "--move", "g1f3", "--video", clip]) == 0
+    assert main(["move", "--move", "g1f3", "--belief", "truth", "--video", clip]) == 0
     assert fake_move["size"] == (640, 360) and fake_move["closed"]
     assert fake_move["config"].offscreen == DEFAULT_OFFSCREEN
-    assert main(["move", "--move", "g1f3", "--video", clip, "--video-size", "320x180"]) == 0
+    assert main(["move", "--move", "g1f3", "--belief", "truth", "--video", clip,
+                 "--video-size", "320x180"]) == 0
     assert fake_move["size"] == (320, 180)
     wide = (DEFAULT_OFFSCREEN[0] + 64, 200)  # wider than the scene renders by default
-    assert main(["move", "--move", "g1f3", "--video", clip, "--video-size",
-                 f"{wide[0]}x{wide[1]}"]) == 0
+    assert main(["move", "--move", "g1f3", "--belief", "truth", "--video", clip,
+                 "--video-size", f"{wide[0]}x{wide[1]}"]) == 0
     assert fake_move["config"].offscreen == (wide[0], DEFAULT_OFFSCREEN[1])
     assert f"video: {clip}" in capsys.readouterr().out
 
@@ -208,3 +211,31 @@ def test_the_help_tells_the_cost_and_the_options() -> None:
 def test_gesture_command(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["gesture", "look", "--speed", "1"]) == 0
     assert capsys.readouterr().out.startswith("look ok")
+
+
+@pytest.mark.slow
+def test_move_plans_from_the_localized_belief_by_default(capsys) -> None:
+    assert main(["move", "--move", "e2e4", "--speed", "1", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["belief"] == "localized" and report["success"], report["error"]
+
+
+@pytest.mark.slow
+def test_grasp_bench_prints_every_trial_and_the_rate_per_condition(tmp_path, capsys) -> None:
+    out = tmp_path / "gb"
+    argv = ["grasp-bench", "--pieces", "king", "--squares", "h8", "--shifts", "centre,4",
+            "--directions", "up", "--trials", "1", "--belief", "truth", "--error-model", "zero",
+            "--out", str(out), "--json"]
+    assert main(argv) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert [(t["piece"], t["square"], t["shift"], t["direction"]) for t in summary["trials"]] == \
+        [("king", "h8", "centre", "-"), ("king", "h8", 4.0, "up")]
+    assert {"correct", "failure"} <= set(summary["trials"][0])
+    assert {c["key"]: c["rate"] for c in summary["conditions"]} == \
+        {"king_h8_centre": 1.0, "king_h8_4mm_up": 1.0}
+    assert sorted(p.name for p in out.iterdir()) == [
+        "chart.png", "heatmap.png", "settings.json", "summary.json", "table.md", "trials.jsonl"]
+    assert main(argv) == EXIT_ERROR  # the folder holds a run: --resume or another --out
+    assert "--resume" in capsys.readouterr().err
+    assert main(argv + ["--resume"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["trials"]) == 2

@@ -1,0 +1,190 @@
+"""The grasp benchmark's full protocol in physics: the paper's Table 3 reproduced, and beyond.
+
+The paper's protocol (2 pieces x 4 squares x 9 positions x 10 trials = 720 grasps) with the
+fitted error model (twin/config.py, benchmarks/grasp_fit.py), in four configurations: with and
+without the paper's compensation, with and without ``--recentre``; then the ablation: each error
+source set to zero (with compensation, no re-centring) at ``--ablation-trials`` trials per
+condition. Every configuration is exactly a ``twin grasp-bench`` run (the same trial code, the
+same seed, the same files: each folder under ``--work`` resumes with ``twin grasp-bench
+--resume``); one condition's scene and hover capture serve all configurations.
+
+Writes ``benchmarks/results/grasp.json`` (``pawn_edge_success``, ``king_edge_success``: the
+fraction of edge conditions accurate or remedied, the paper's protocol with its compensation;
+``recentre_edge_success``: the trial success of both pieces' edge shifts with ``--recentre``;
+each configuration's table, failures and seconds of wall time per trial) and ``grasp.md`` (the
+tables), and copies the paper-protocol chart and heat map to ``docs/images/``.
+
+Run: ``python benchmarks/grasp.py [--workers 2] [--work DIR]`` (about an hour on two cores;
+resumable: run it again with the same ``--work``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import shutil
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import twin  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
+from twin import config
+from twin.closedloop.bench import (SETTINGS_FILE, TRIALS_FILE, BenchSettings, read_trials,
+                                   summarise)
+from twin.closedloop.error_model import SOURCES, ErrorModel
+from twin.closedloop.report import markdown_table, write_report
+from twin.files import write_atomic, write_json_atomic
+from twin.machine import machine_info
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+IMAGES = ROOT / "docs" / "images"
+
+
+def configurations(ablation_trials: int) -> dict[str, BenchSettings]:
+    """Return the benchmark's configurations by name."""
+    paper = BenchSettings()
+    none = (0.0, 0.0)
+    configs = {
+        "compensated": paper,
+        "uncompensated": replace(paper, compensation=none),
+        "recentre_compensated": replace(paper, recentre=True),
+        "recentre_uncompensated": replace(paper, recentre=True, compensation=none),
+    }
+    for source in SOURCES:
+        configs[f"without_{source}"] = replace(paper, trials=ablation_trials,
+                                               error_model=ErrorModel().without(source))
+    return configs
+
+
+def _run(args: tuple) -> tuple[str, dict[str, list[dict]]]:
+    condition, todo = args
+    from twin.closedloop.trial import GraspRig
+
+    rig = GraspRig(condition)
+    out: dict[str, list[dict]] = {}
+    try:
+        for name, s in todo.items():
+            out[name] = [{"key": condition.key,
+                          **rig.run(i, s.seed, s.error_model, belief=s.belief,
+                                    compensation=s.compensation, recentre=s.recentre).to_dict()}
+                         for i in range(s.trials)]
+    finally:
+        rig.close()
+    return condition.key, out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--work", default="grasp-bench-runs")
+    parser.add_argument("--ablation-trials", type=int, default=3)
+    parser.add_argument("--only", default=None, help="comma-separated configuration names")
+    args = parser.parse_args(argv)
+    configs = configurations(args.ablation_trials)
+    if args.only:
+        configs = {k: v for k, v in configs.items() if k in args.only.split(",")}
+    work = Path(args.work)
+    done: dict[str, set[str]] = {}
+    for name, settings in configs.items():
+        folder = work / name
+        folder.mkdir(parents=True, exist_ok=True)
+        write_json_atomic(folder / SETTINGS_FILE, settings.to_dict())
+        rows = read_trials(folder / TRIALS_FILE)
+        counts: dict[str, int] = {}
+        for r in rows:
+            counts[r["key"]] = counts.get(r["key"], 0) + 1
+        done[name] = {k for k, n in counts.items() if n >= settings.trials}
+        kept = [r for r in rows if r["key"] in done[name]]
+        with open(folder / TRIALS_FILE, "w") as fh:
+            fh.writelines(json.dumps(r) + "\n" for r in kept)
+    conditions = BenchSettings().conditions()
+    tasks = []
+    for c in conditions:
+        todo = {n: s for n, s in configs.items() if c.key not in done[n]}
+        if todo:
+            tasks.append((c, todo))
+    total = sum(len(t[1]) for t in tasks)
+    print(f"{len(conditions)} conditions, {total} condition-configurations to run", flush=True)
+    start = time.perf_counter()
+    handles = {n: open(work / n / TRIALS_FILE, "a") for n in configs}
+    finished = 0
+    try:
+        with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+            for key, out in pool.imap_unordered(_run, tasks):
+                for name, trials in out.items():
+                    fh = handles[name]
+                    fh.writelines(json.dumps(t) + "\n" for t in trials)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                finished += 1
+                print(f"[{finished}/{len(tasks)}] {key} "
+                      f"{time.perf_counter() - start:.0f} s", flush=True)
+    finally:
+        for fh in handles.values():
+            fh.close()
+    summaries = {}
+    for name, settings in configs.items():
+        trials = read_trials(work / name / TRIALS_FILE)
+        summary = summarise(trials, settings)
+        write_json_atomic(work / name / "summary.json", summary)
+        write_report(summary, work / name)
+        summaries[name] = summary
+    write_results(summaries, work)
+    return 0
+
+
+def _edge(summary: dict, piece: str) -> float | None:
+    cell = summary["table"].get(piece, {}).get("edge")
+    return None if cell is None else cell["success"]
+
+
+def _edge_trials(summary: dict, pieces=("pawn", "king")) -> float | None:
+    rows = [t for t in summary["trials"] if t["shift"] == "edge" and t["piece"] in pieces]
+    return sum(t["correct"] for t in rows) / len(rows) if rows else None
+
+
+def write_results(summaries: dict[str, dict], work: Path) -> None:
+    paper = summaries.get("compensated")
+    recentre = summaries.get("recentre_compensated")
+    result = {
+        "benchmark": "grasp", "machine": machine_info(),
+        "protocol": "2 pieces x 4 squares x 9 positions x 10 trials = 720 grasps per configuration",
+        "error_model": ErrorModel().to_dict(),
+        "compensation_mm": [v * 1e3 for v in config.SYSTEM_ERROR_COMPENSATION],
+        "pawn_edge_success": _edge(paper, "pawn") if paper else None,
+        "king_edge_success": _edge(paper, "king") if paper else None,
+        "pawn_edge_trial_success": _edge_trials(paper, ("pawn",)) if paper else None,
+        "king_edge_trial_success": _edge_trials(paper, ("king",)) if paper else None,
+        "recentre_edge_success": _edge_trials(recentre) if recentre else None,
+        "recentre_edge_success_by_piece": {
+            p: _edge_trials(recentre, (p,)) for p in ("pawn", "king")} if recentre else None,
+        "recentre_seconds_per_grasp": recentre["look_s_per_trial"] if recentre else None,
+        "configurations": {
+            name: {"trials": len(s["trials"]), "trial_rate": s["trial_rate"],
+                   "table": s["table"], "failures": s["failures"],
+                   "wall_s_per_trial": s["wall_s_per_trial"],
+                   "look_s_per_trial": s["look_s_per_trial"],
+                   "settings": {k: s["settings"][k] for k in ("trials", "compensation",
+                                                             "recentre", "seed")}}
+            for name, s in summaries.items()},
+    }
+    write_json_atomic(RESULTS / "grasp.json", result)
+    lines = ["# Grasp benchmark (benchmarks/grasp.py)", ""]
+    for name, s in summaries.items():
+        lines += [f"## {name}: {len(s['trials'])} trials, {100 * s['trial_rate']:.1f} % correct, "
+                  f"{s['wall_s_per_trial']:.2f} s wall per trial", "",
+                  markdown_table(s), f"Failures: {json.dumps(s['failures'])}", ""]
+    write_atomic(RESULTS / "grasp.md", "\n".join(lines).encode())
+    if paper:
+        IMAGES.mkdir(parents=True, exist_ok=True)
+        for name in ("chart.png", "heatmap.png"):
+            shutil.copyfile(work / "compensated" / name, IMAGES / f"grasp_{name}")
+    print(json.dumps({k: result[k] for k in ("pawn_edge_success", "king_edge_success",
+                                             "recentre_edge_success")}))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

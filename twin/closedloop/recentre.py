@@ -1,0 +1,122 @@
+"""Closed-loop re-centring: look at the piece before descending and correct the grasp point.
+
+From the approach pose above the square (the first point of the grasp), the arm makes a short
+move at the same height that brings the hand camera (the ZED2, a stereo camera) over the piece
+as the robot believes it, the hand turned as it was for the localization (from the approach pose
+itself the fingers hide much of a small piece), and the camera takes a depth image of it. Every pixel is back-projected through the
+intrinsics and the camera pose the robot *believes* (the same hand-eye calibration and arm error
+as its localization: no truth), the points that stand above the believed board by the upper half
+of the piece's height are kept within :data:`SEARCH_RADIUS` of where the piece was believed, and
+the centroid of the top :data:`TOP_BAND` of them is the piece's axis: the pawn's ball and the
+king's cross sit on it. The fingers, higher than any piece at the approach pose, are left out by
+the height window. The depth carries relative Gaussian noise
+(:data:`twin.config.DEPTH_NOISE_RELATIVE`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import chess
+import numpy as np
+
+from twin import config
+from twin.closedloop.error_model import ErrorDraw
+from twin.core.plan import Step
+from twin.perception.projection import camera_to_world
+from twin.robot.runner import MotionRunner
+from twin.robot.waypoints import step_chain
+from twin.robot.world_model import WorldModel
+from twin.scenes.builder import TwinScene
+from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
+
+#: The hand camera's view name and the look's depth image size (px).
+LOOK_VIEW = "hand"
+LOOK_SIZE = (640, 360)
+#: m: how far from its believed position the piece is looked for.
+SEARCH_RADIUS = 0.035
+#: m: the top band of the piece's points whose centroid is its axis.
+TOP_BAND = 0.004
+#: Fewest points that make a look.
+MIN_POINTS = 20
+
+
+@dataclass(frozen=True)
+class Look:
+    """What one look found.
+
+    Attributes:
+        found: Whether the piece was seen.
+        xy: Its estimated world (x, y) (the believed position if not found).
+        points: How many points the estimate rests on.
+    """
+
+    found: bool
+    xy: tuple[float, float]
+    points: int
+
+    def to_dict(self) -> dict:
+        return {"found": self.found, "xy_mm": [v * 1e3 for v in self.xy], "points": self.points}
+
+
+def look_at_piece(scene: TwinScene, renderer: SceneRenderer, draw: ErrorDraw,
+                  believed_xy: np.ndarray, board_z: float, piece_type: chess.PieceType,
+                  rng: np.random.Generator) -> Look:
+    """Estimate a piece's position from one depth image of the hand camera (see the module).
+
+    Args:
+        scene: The scene, its arm where the look is taken.
+        renderer: The scene's renderer.
+        draw: The trial's errors (the believed camera and intrinsics).
+        believed_xy: Where the robot believes the piece stands (world x, y).
+        board_z: The believed board height (m).
+        piece_type: The piece the robot expects there.
+        rng: Generator of the depth noise.
+    """
+    width, height = LOOK_SIZE
+    depth = renderer.render(LOOK_VIEW, width, height, depth=True).astype(float)
+    depth = depth * (1.0 + config.DEPTH_NOISE_RELATIVE * rng.standard_normal(depth.shape))
+    K = intrinsics(scene, LOOK_VIEW, width, height).matrix()
+    scale = width / config.CAMERA_WIDTH  # the principal-point error is given at HD1080
+    Kb = draw.believed_intrinsics(K)
+    Kb[:2, 2] = K[:2, 2] + (Kb[:2, 2] - K[:2, 2]) * scale
+    T = draw.believed_camera(extrinsics(scene, LOOK_VIEW), draw.arm_board)
+    v, u = np.mgrid[0:height, 0:width]
+    x = (u - Kb[0, 2]) / Kb[0, 0] * depth
+    y = (v - Kb[1, 2]) / Kb[1, 1] * depth
+    points = camera_to_world(np.stack([x, y, depth], axis=-1).reshape(-1, 3), T)
+    piece_height = config.PIECE_DIMENSIONS[piece_type][0]
+    rise = points[:, 2] - board_z
+    near = np.hypot(points[:, 0] - believed_xy[0], points[:, 1] - believed_xy[1]) < SEARCH_RADIUS
+    piece = points[near & (rise > 0.5 * piece_height) & (rise < piece_height + 0.015)]
+    if len(piece) < MIN_POINTS:
+        return Look(False, (float(believed_xy[0]), float(believed_xy[1])), int(len(piece)))
+    top = piece[piece[:, 2] > piece[:, 2].max() - TOP_BAND]
+    xy = top[:, :2].mean(axis=0)
+    return Look(True, (float(xy[0]), float(xy[1])), int(len(top)))
+
+
+def recentre(runner: MotionRunner, renderer: SceneRenderer, draw: ErrorDraw, world: WorldModel,
+             step: Step, name: str, offset: np.ndarray, rng: np.random.Generator,
+             hand_yaw: float, camera_from_tcp: np.ndarray) -> Look:
+    """Go to the approach pose, bring the camera over the piece, look (see the module).
+
+    The camera is brought over the piece with the hand at its hover yaw (``hand_yaw``), so that
+    the camera looks as it did when it localized the board: a calibration error then moves the
+    look's estimate as it moved the localized board, and the system-error compensation holds for
+    both. Where the camera stands relative to the TCP at that yaw (``camera_from_tcp``) comes
+    from the arm's forward kinematics (the robot's model of itself), the piece's believed
+    position from ``world``.
+    """
+    scene = runner.scene
+    believed = world.piece_at(name, step.source)
+    chain = step_chain(step, name, world.board_pose, source_xy=believed, offset=offset)
+    runner.transit(runner.planner.plan(chain, runner.executor.arm_q()).q_start)
+    point = np.array([believed[0] - camera_from_tcp[0] + offset[0],
+                      believed[1] - camera_from_tcp[1] + offset[1], chain.start[2]])
+    candidates = runner.planner.start_candidates(point, runner.executor.arm_q(),
+                                                 yaws=(hand_yaw,))
+    if candidates:
+        runner.transit(candidates[0][0], "look")
+    return look_at_piece(scene, renderer, draw, believed, world.board_pose.z,
+                         step.piece.piece_type, rng)
