@@ -1,12 +1,15 @@
 """The grasp benchmark's full protocol in physics: the paper's Table 3 reproduced, and beyond.
 
 The paper's protocol (2 pieces x 4 squares x 9 positions x 10 trials = 720 grasps) with the
-fitted error model (twin/config.py, benchmarks/grasp_fit.py), in four configurations: with and
-without the paper's compensation, with and without ``--recentre``; then the ablation: each error
-source set to zero (with compensation, no re-centring) at ``--ablation-trials`` trials per
-condition. Every configuration is exactly a ``twin grasp-bench`` run (the same trial code, the
-same seed, the same files: each folder under ``--work`` resumes with ``twin grasp-bench
---resume``); one condition's scene and hover capture serve all configurations.
+fitted error model (twin/config.py, benchmarks/grasp_fit.py), in three configurations: the
+paper's (with its compensation), without the compensation, and with the compensation and
+``--recentre`` (re-centring without the compensation is left out to keep the run near an hour on
+two cores: ``twin grasp-bench --recentre --compensation 0,0`` runs it); then the ablation: each
+error source set to zero (with compensation, no re-centring) at ``--ablation-trials`` trials per
+condition (default 1: 72 trials a source, a trial-level figure). Every configuration is
+exactly a ``twin grasp-bench`` run (the same trial code, the same seed, the same files: each
+folder under ``--work`` resumes with ``twin grasp-bench --resume``); one condition's scene and
+hover capture serve all configurations.
 
 Writes ``benchmarks/results/grasp.json`` (``pawn_edge_success``, ``king_edge_success``: the
 fraction of edge conditions accurate or remedied, the paper's protocol with its compensation;
@@ -51,7 +54,6 @@ def configurations(ablation_trials: int) -> dict[str, BenchSettings]:
         "compensated": paper,
         "uncompensated": replace(paper, compensation=none),
         "recentre_compensated": replace(paper, recentre=True),
-        "recentre_uncompensated": replace(paper, recentre=True, compensation=none),
     }
     for source in SOURCES:
         configs[f"without_{source}"] = replace(paper, trials=ablation_trials,
@@ -80,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--work", default="grasp-bench-runs")
-    parser.add_argument("--ablation-trials", type=int, default=3)
+    parser.add_argument("--ablation-trials", type=int, default=1)
     parser.add_argument("--only", default=None, help="comma-separated configuration names")
     args = parser.parse_args(argv)
     configs = configurations(args.ablation_trials)
@@ -146,6 +148,34 @@ def _edge_trials(summary: dict, pieces=("pawn", "king")) -> float | None:
     return sum(t["correct"] for t in rows) / len(rows) if rows else None
 
 
+def _ablation(summaries: dict[str, dict]) -> dict:
+    """Each source set to zero against the paper configuration on the very same trials.
+
+    The ablation runs trial 0 .. n-1 of every condition; a trial's draws depend only on the
+    seed, the condition and its index, so those trials of the paper configuration are the same
+    draws with the source present: the difference is what the source costs.
+    """
+    paper = summaries.get("compensated")
+    out = {}
+    for name, s in summaries.items():
+        if not name.startswith("without_") or paper is None:
+            continue
+        n = s["settings"]["trials"]
+        base = [t for t in paper["trials"] if t["trial"] < n]
+        rate = s["trial_rate"]
+        base_rate = sum(t["correct"] for t in base) / len(base) if base else None
+        edge = [t for t in s["trials"] if t["shift"] == "edge"]
+        base_edge = [t for t in base if t["shift"] == "edge"]
+        out[name.removeprefix("without_")] = {
+            "trials": len(s["trials"]), "trial_rate": rate,
+            "trial_rate_with_the_source": base_rate,
+            "cost": None if base_rate is None else rate - base_rate,
+            "edge_trial_rate": sum(t["correct"] for t in edge) / len(edge) if edge else None,
+            "edge_trial_rate_with_the_source": (sum(t["correct"] for t in base_edge)
+                                                / len(base_edge)) if base_edge else None}
+    return out
+
+
 def write_results(summaries: dict[str, dict], work: Path) -> None:
     paper = summaries.get("compensated")
     recentre = summaries.get("recentre_compensated")
@@ -162,6 +192,7 @@ def write_results(summaries: dict[str, dict], work: Path) -> None:
         "recentre_edge_success_by_piece": {
             p: _edge_trials(recentre, (p,)) for p in ("pawn", "king")} if recentre else None,
         "recentre_seconds_per_grasp": recentre["look_s_per_trial"] if recentre else None,
+        "ablation": _ablation(summaries),
         "configurations": {
             name: {"trials": len(s["trials"]), "trial_rate": s["trial_rate"],
                    "table": s["table"], "failures": s["failures"],

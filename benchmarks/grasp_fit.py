@@ -7,7 +7,7 @@
 2. Belief samples through the real localization (``--samples``, default 300; saved to
    ``benchmarks/results/grasp_belief_samples.json`` and reused unless ``--remeasure``).
 3. The grid search: systematic board-plane offset ``bx`` -16..4 mm and ``by`` -24..2 mm in 1 mm
-   steps, random spread ``sigma`` in {0.5, 1, 1.5, 2, 3, 4} mm, with the paper's compensation.
+   steps, random spread ``sigma`` in {0.5, 1, 1.5, 2, 3, 4, 5, 6} mm, with the paper's compensation.
 
 Writes ``benchmarks/results/grasp_fit.json``: the fitted values, the grid, the predicted table
 beside the paper's with each column's binomial (Jeffreys 95 %) interval, and the residuals. The
@@ -40,7 +40,7 @@ SAMPLES = RESULTS / "grasp_belief_samples.json"
 OUT = RESULTS / "grasp_fit.json"
 BX_MM = np.arange(-16, 5, 1.0)
 BY_MM = np.arange(-24, 3, 1.0)
-SIGMA_MM = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
+SIGMA_MM = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0)
 
 
 def load_or_measure_maps(remeasure: bool, workers: int) -> dict[str, CaptureMap]:
@@ -93,7 +93,8 @@ def main(argv: list[str] | None = None) -> int:
             twin_value = table[piece][column]
             rows[piece][column] = {"paper": config.PAPER_TABLE3[piece][column],
                                    "twin_predicted": round(twin_value, 3),
-                                   "residual": round(twin_value - config.PAPER_TABLE3[piece][column], 3),
+                                   "residual": round(
+                                       twin_value - config.PAPER_TABLE3[piece][column], 3),
                                    "paper_interval_95": [round(lo, 3), round(hi, 3)],
                                    "within": lo <= twin_value <= hi}
     bx, by = found["bias_board_mm"]

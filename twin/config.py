@@ -123,10 +123,10 @@ PAPER_TABLE3_N = {"centre": 4, "shifted": 32, "halfway": 16, "edge": 16, "left":
 #: Hand-eye calibration, systematic translation error (m), in the camera's optical frame (x
 #: right, y down, z forward). FITTED: in the hover view it moves the localized board by
 #: HAND_EYE_BIAS_BOARD_PLANE (world x, y).
-HAND_EYE_BIAS_BOARD_PLANE = (-0.0045, -0.0135)  # m, FITTED (docs/grasping.md)
+HAND_EYE_BIAS_BOARD_PLANE = (-0.001, -0.013)  # m, FITTED (benchmarks/results/grasp_fit.json)
 #: Random part of the hand-eye translation error, per axis across the optical axis (m). FITTED.
 #: (Along the optical axis the translation error is a depth error: the board-height source.)
-HAND_EYE_TRANSLATION_SIGMA = 0.002
+HAND_EYE_TRANSLATION_SIGMA = 0.004  # FITTED
 #: Hand-eye rotation error per axis (deg): twin default, the residual an eye-in-hand calibration
 #: with a printed target typically leaves (tenths of a degree).
 HAND_EYE_ROTATION_SIGMA_DEG = 0.1

@@ -56,3 +56,10 @@ def test_a_run_writes_every_trial_and_resumes_without_redoing_them(tmp_path) -> 
     again = run_bench(settings, tmp_path, resume=True)
     assert len(again["trials"]) == 2
     assert (tmp_path / "trials.jsonl").read_text().count("\n") == 2
+
+
+def test_a_sweep_steps_each_piece_from_its_centre_to_its_edge() -> None:
+    conds = BenchSettings(squares=["a1"], directions=["up"], sweep_step_mm=5.0).conditions()
+    assert sorted({(c.piece, c.shift) for c in conds}) == [
+        ("king", 0.0), ("king", 5.0), ("pawn", 0.0), ("pawn", 5.0), ("pawn", 10.0),
+        ("pawn", 15.0)]

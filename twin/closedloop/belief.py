@@ -118,9 +118,10 @@ def localize_belief(capture: HoverCapture, draw: ErrorDraw, rng: np.random.Gener
     return Localization(fit, pose, [sorted(d) for d in detections])
 
 
-def localized_world(scene: TwinScene, capture: HoverCapture, draw: ErrorDraw,
-                    rng: np.random.Generator,
-                    compensation: tuple[float, float] = (0.0, 0.0)) -> tuple[WorldModel, Localization]:
+def localized_world(
+    scene: TwinScene, capture: HoverCapture, draw: ErrorDraw, rng: np.random.Generator,
+    compensation: tuple[float, float] = (0.0, 0.0),
+) -> tuple[WorldModel, Localization]:
     """Return the robot's world model from its localization (and the localization)."""
     loc = localize_belief(capture, draw, rng)
     return WorldModel.localized(scene, loc.board_pose, compensation), loc

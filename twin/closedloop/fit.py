@@ -17,7 +17,8 @@ The search predicts each condition's success without running physics per candida
 3. A condition's trial success ``p`` is the mean, over the samples, of the map at the grasp
    offset ``belief + compensation - shift`` times whether the set-down lands within
    :data:`~twin.core.motion_config.PLACE_TOLERANCE` of the target (per axis: the belief error at
-   the target, about the one at the source, plus the compensation); the condition succeeds (accurate or remedied) with ``P(Binomial(10, p) >= 8)``; each Table 3 column
+   the target, about the one at the source, plus the compensation); the condition succeeds
+   (accurate or remedied) with ``P(Binomial(10, p) >= 8)``; each Table 3 column
    is the mean of its conditions.
 4. The loss is the binomial negative log-likelihood of the paper's count in each column
    (centre, halfway, edge, left, right, up, down; the "shifted" column is their union), summed

@@ -3,9 +3,9 @@
 From the approach pose above the square (the first point of the grasp), the arm makes a short
 move at the same height that brings the hand camera (the ZED2, a stereo camera) over the piece
 as the robot believes it, the hand turned as it was for the localization (from the approach pose
-itself the fingers hide much of a small piece), and the camera takes a depth image of it. Every pixel is back-projected through the
-intrinsics and the camera pose the robot *believes* (the same hand-eye calibration and arm error
-as its localization: no truth), the points that stand above the believed board by the upper half
+itself the fingers hide much of a small piece), and the camera takes a depth image of it. Every
+pixel is back-projected through the intrinsics and the camera pose the robot *believes* (the
+same hand-eye calibration and arm error as its localization: no truth), the points that stand above the believed board by the upper half
 of the piece's height are kept within :data:`SEARCH_RADIUS` of where the piece was believed, and
 the centroid of the top :data:`TOP_BAND` of them is the piece's axis: the pawn's ball and the
 king's cross sit on it. The fingers, higher than any piece at the approach pose, are left out by

@@ -54,7 +54,7 @@ def _save(fig, path: Path) -> None:
     import io
 
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=110)
     write_atomic(path, buf.getvalue())
 
 
@@ -73,7 +73,8 @@ def plot_chart(summary: dict, path: str | Path) -> None:
     plt = _pyplot()
     conds = summary["conditions"]
     pieces = sorted({c["piece"] for c in conds})
-    fig, axes = plt.subplots(1, len(pieces), figsize=(6 * len(pieces), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(pieces), figsize=(6 * len(pieces), 4), squeeze=False,
+                             layout="constrained")
     for ax, piece in zip(axes[0], pieces):
         rows = [c for c in conds if c["piece"] == piece]
         labels = []
@@ -93,7 +94,7 @@ def plot_chart(summary: dict, path: str | Path) -> None:
             bottom += counts
         ax.set_xticks(x, labels, fontsize=7)
         ax.set_ylabel("conditions")
-        ax.set_title(f"{piece}: grasp outcome per shift (accurate 10/10, remedied 8-9/10)")
+        ax.set_title(f"{piece}: conditions per shift and direction")
         ax.legend(fontsize=7)
     _save(fig, Path(path))
     plt.close(fig)
@@ -104,7 +105,8 @@ def plot_heatmap(summary: dict, path: str | Path) -> None:
     plt = _pyplot()
     conds = summary["conditions"]
     pieces = sorted({c["piece"] for c in conds})
-    fig, axes = plt.subplots(1, len(pieces), figsize=(4.5 * len(pieces), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(pieces), figsize=(5 * len(pieces), 4.2), squeeze=False,
+                             layout="constrained")
     half = config.SQUARE_SIZE / 2 * 1e3
     for ax, piece in zip(axes[0], pieces):
         rows = [c for c in conds if c["piece"] == piece]
@@ -119,12 +121,13 @@ def plot_heatmap(summary: dict, path: str | Path) -> None:
         for x, y, r in zip(xs, ys, rate):
             ax.annotate(f"{100 * r:.0f}", (x, y), ha="center", va="center", fontsize=7)
         ax.add_patch(plt.Rectangle((-half, -half), 2 * half, 2 * half, fill=False, lw=1.5))
-        ax.set_xlim(-half - 3, half + 3)
-        ax.set_ylim(-half - 3, half + 3)
+        reach = max(half, float(np.max(np.abs(np.r_[xs, ys])))) + 5
+        ax.set_xlim(-reach, reach)
+        ax.set_ylim(-reach, reach)
         ax.set_aspect("equal")
         ax.set_xlabel("x (mm, towards the h-file)")
-        ax.set_ylabel("y (mm, up: away from the robot)")
-        ax.set_title(f"{piece}: trial success over the square (%)")
+        ax.set_ylabel("y (mm, away from the robot)")
+        ax.set_title(f"{piece}: trial success (%) where it stood")
         fig.colorbar(sc, ax=ax, fraction=0.046)
     _save(fig, Path(path))
     plt.close(fig)
@@ -135,7 +138,8 @@ def plot_sweep(summary: dict, path: str | Path) -> None:
     plt = _pyplot()
     conds = summary["conditions"]
     pieces = sorted({c["piece"] for c in conds})
-    fig, axes = plt.subplots(1, len(pieces), figsize=(5.5 * len(pieces), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(pieces), figsize=(5.5 * len(pieces), 4), squeeze=False,
+                             layout="constrained")
     for ax, piece in zip(axes[0], pieces):
         rows = [c for c in conds if c["piece"] == piece]
         centre = [c for c in rows if c["shift_mm"] == 0]

@@ -129,7 +129,8 @@ def score(scene, name: str, target: chess.Square, others_before: dict[str, np.nd
                                     f"{chess.square_name(target)}'s centre"), offset
     far = {k: v for k, v in moved.items() if v > motion_config.DISPLACEMENT_TOLERANCE}
     if far:
-        return False, "displaced", ", ".join(f"{k} moved {v * 1e3:.1f} mm" for k, v in far.items()), offset
+        moved_text = ", ".join(f"{k} moved {v * 1e3:.1f} mm" for k, v in far.items())
+        return False, "displaced", moved_text, offset
     return True, "", "", offset
 
 

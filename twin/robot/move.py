@@ -11,8 +11,8 @@ no arm configuration can follow along the board is carried as a hop (reported). 
 the chains in physics (:class:`~twin.robot.runner.MotionRunner`), returns to the start pose and
 verifies the outcome from the simulator's truth (:mod:`twin.robot.verify`). Every target comes
 from the robot's belief (:class:`~twin.robot.world_model.WorldModel`: the board it localized,
-where it believes the pieces stand); the truth only runs the physics and scores. A failed grasp or a
-physics blow-up stops the move and is reported in :class:`MoveReport`, never passed.
+where it believes the pieces stand); the truth only runs the physics and scores. A failed grasp
+or a physics blow-up stops the move and is reported in :class:`MoveReport`, never passed.
 """
 
 from __future__ import annotations
