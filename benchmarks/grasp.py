@@ -148,6 +148,25 @@ def _edge_trials(summary: dict, pieces=("pawn", "king")) -> float | None:
     return sum(t["correct"] for t in rows) / len(rows) if rows else None
 
 
+def _spread(summary: dict) -> dict:
+    """Each Table 3 column of a run against the paper's binomial spread (Jeffreys 95 %)."""
+    from twin.closedloop.fit import FIT_COLUMNS, paper_interval
+
+    columns = {}
+    for piece, cells in summary["table"].items():
+        for column in FIT_COLUMNS:
+            if piece not in config.PAPER_TABLE3 or column not in cells:
+                continue
+            lo, hi = paper_interval(piece, column)
+            value = cells[column]["success"]
+            columns[f"{piece}_{column}"] = {"twin": value,
+                                            "paper": config.PAPER_TABLE3[piece][column],
+                                            "interval": [round(lo, 3), round(hi, 3)],
+                                            "within": lo <= value <= hi}
+    return {"columns": columns, "within": sum(c["within"] for c in columns.values()),
+            "of": len(columns)}
+
+
 def _ablation(summaries: dict[str, dict]) -> dict:
     """Each source set to zero against the paper configuration on the very same trials.
 
@@ -192,6 +211,7 @@ def write_results(summaries: dict[str, dict], work: Path) -> None:
         "recentre_edge_success_by_piece": {
             p: _edge_trials(recentre, (p,)) for p in ("pawn", "king")} if recentre else None,
         "recentre_seconds_per_grasp": recentre["look_s_per_trial"] if recentre else None,
+        "paper_spread": _spread(paper) if paper else None,
         "ablation": _ablation(summaries),
         "configurations": {
             name: {"trials": len(s["trials"]), "trial_rate": s["trial_rate"],
