@@ -81,7 +81,7 @@ def _run_condition(args: tuple) -> list[dict]:
     from twin.closedloop.trial import GraspRig
 
     rig = GraspRig(condition, speed=settings.speed, panda_path=panda_path,
-                   capture=settings.belief == "localized")
+                   capture=settings.belief == "localized" or settings.recentre)
     try:
         return [rig.run(i, settings.seed, settings.error_model, belief=settings.belief,
                         compensation=settings.compensation, recentre=settings.recentre).to_dict()

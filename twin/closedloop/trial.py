@@ -141,7 +141,8 @@ class GraspRig:
         condition: The condition.
         speed: Speed scale of the arm.
         panda_path: A Panda model directory.
-        capture: Take the hover capture (False: only truth-belief trials can run).
+        capture: Take the hover capture (False: only truth-belief trials without a look can
+            run; the look turns the hand as it was at the hover pose).
     """
 
     def __init__(self, condition: Condition, *, speed: float = 1.0, panda_path=None,
