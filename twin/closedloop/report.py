@@ -67,16 +67,27 @@ def _pyplot():
     return plt
 
 
-def plot_chart(summary: dict, path: str | Path) -> None:
-    """Write a Fig. 12-style chart: per piece, the categories of the conditions per shift and
-    direction (stacked counts)."""
+def _per_piece(summary: dict, width: float, height: float):
+    """Return pyplot, the figure, and (axis, piece, the piece's conditions) per piece."""
     plt = _pyplot()
     conds = summary["conditions"]
     pieces = sorted({c["piece"] for c in conds})
-    fig, axes = plt.subplots(1, len(pieces), figsize=(6 * len(pieces), 4), squeeze=False,
-                             layout="constrained")
-    for ax, piece in zip(axes[0], pieces):
-        rows = [c for c in conds if c["piece"] == piece]
+    fig, axes = plt.subplots(1, len(pieces), figsize=(width * len(pieces), height),
+                             squeeze=False, layout="constrained")
+    return plt, fig, [(ax, piece, [c for c in conds if c["piece"] == piece])
+                      for ax, piece in zip(axes[0], pieces)]
+
+
+def _finish(plt, fig, path: str | Path) -> None:
+    _save(fig, Path(path))
+    plt.close(fig)
+
+
+def plot_chart(summary: dict, path: str | Path) -> None:
+    """Write a Fig. 12-style chart: per piece, the categories of the conditions per shift and
+    direction (stacked counts)."""
+    plt, fig, panels = _per_piece(summary, 6, 4)
+    for ax, piece, rows in panels:
         labels = []
         groups = []
         for shift in sorted({str(c["shift"]) for c in rows},
@@ -96,20 +107,14 @@ def plot_chart(summary: dict, path: str | Path) -> None:
         ax.set_ylabel("conditions")
         ax.set_title(f"{piece}: conditions per shift and direction")
         ax.legend(fontsize=7)
-    _save(fig, Path(path))
-    plt.close(fig)
+    _finish(plt, fig, path)
 
 
 def plot_heatmap(summary: dict, path: str | Path) -> None:
     """Write a heat map of success over the square: each condition where its piece stood."""
-    plt = _pyplot()
-    conds = summary["conditions"]
-    pieces = sorted({c["piece"] for c in conds})
-    fig, axes = plt.subplots(1, len(pieces), figsize=(5 * len(pieces), 4.2), squeeze=False,
-                             layout="constrained")
+    plt, fig, panels = _per_piece(summary, 5, 4.2)
     half = config.SQUARE_SIZE / 2 * 1e3
-    for ax, piece in zip(axes[0], pieces):
-        rows = [c for c in conds if c["piece"] == piece]
+    for ax, piece, rows in panels:
         cells: dict[tuple[float, float], list[float]] = {}
         for c in rows:
             d = DIRECTIONS.get(c["direction"], (0.0, 0.0))
@@ -129,19 +134,13 @@ def plot_heatmap(summary: dict, path: str | Path) -> None:
         ax.set_ylabel("y (mm, away from the robot)")
         ax.set_title(f"{piece}: trial success (%) where it stood")
         fig.colorbar(sc, ax=ax, fraction=0.046)
-    _save(fig, Path(path))
-    plt.close(fig)
+    _finish(plt, fig, path)
 
 
 def plot_sweep(summary: dict, path: str | Path) -> None:
     """Write success (trial rate) against the shift in mm along each direction, per piece."""
-    plt = _pyplot()
-    conds = summary["conditions"]
-    pieces = sorted({c["piece"] for c in conds})
-    fig, axes = plt.subplots(1, len(pieces), figsize=(5.5 * len(pieces), 4), squeeze=False,
-                             layout="constrained")
-    for ax, piece in zip(axes[0], pieces):
-        rows = [c for c in conds if c["piece"] == piece]
+    plt, fig, panels = _per_piece(summary, 5.5, 4)
+    for ax, piece, rows in panels:
         centre = [c for c in rows if c["shift_mm"] == 0]
         for direction in DIRECTIONS:
             pts: dict[float, list[float]] = {}
@@ -159,8 +158,7 @@ def plot_sweep(summary: dict, path: str | Path) -> None:
         ax.set_ylim(-5, 105)
         ax.set_title(f"{piece}: success against shift")
         ax.legend(fontsize=8)
-    _save(fig, Path(path))
-    plt.close(fig)
+    _finish(plt, fig, path)
 
 
 def write_report(summary: dict, folder: str | Path, sweep: bool = False) -> list[Path]:
