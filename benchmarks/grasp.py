@@ -34,8 +34,8 @@ from pathlib import Path
 
 import twin  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
 from twin import config
-from twin.closedloop.bench import (SETTINGS_FILE, TRIALS_FILE, BenchSettings, read_trials,
-                                   summarise)
+from twin.closedloop.bench import (SETTINGS_FILE, TRIALS_FILE, BenchSettings, keep_finished,
+                                   read_trials, summarise)
 from twin.closedloop.error_model import SOURCES, ErrorModel
 from twin.closedloop.report import markdown_table, write_report
 from twin.files import write_atomic, write_json_atomic
@@ -94,14 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         folder = work / name
         folder.mkdir(parents=True, exist_ok=True)
         write_json_atomic(folder / SETTINGS_FILE, settings.to_dict())
-        rows = read_trials(folder / TRIALS_FILE)
-        counts: dict[str, int] = {}
-        for r in rows:
-            counts[r["key"]] = counts.get(r["key"], 0) + 1
-        done[name] = {k for k, n in counts.items() if n >= settings.trials}
-        kept = [r for r in rows if r["key"] in done[name]]
-        with open(folder / TRIALS_FILE, "w") as fh:
-            fh.writelines(json.dumps(r) + "\n" for r in kept)
+        done[name] = keep_finished(folder / TRIALS_FILE, settings.trials)
     conditions = BenchSettings().conditions()
     tasks = []
     for c in conditions:

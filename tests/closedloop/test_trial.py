@@ -12,7 +12,6 @@ from twin import board_geometry
 from twin.closedloop.belief import HoverCapture
 from twin.closedloop.error_model import ErrorModel
 from twin.closedloop.trial import score
-from twin.core.transforms import quat_z
 
 pytestmark = pytest.mark.slow
 

@@ -105,6 +105,22 @@ def read_trials(path: Path) -> list[dict]:
     return out
 
 
+def keep_finished(path: Path, trials: int) -> set[str]:
+    """Return the conditions ``trials.jsonl`` holds ``trials`` trials of; drop the others' lines.
+
+    A condition in flight when a run stopped left only some of its trials: they are removed, so
+    that it runs again whole.
+    """
+    done = read_trials(path)
+    counts = Counter(t["key"] for t in done if "key" in t)
+    finished = {key for key, n in counts.items() if n >= trials}
+    kept = [t for t in done if t.get("key") in finished]
+    if len(kept) != len(done):
+        with open(path, "w") as fh:
+            fh.writelines(json.dumps(t) + "\n" for t in kept)
+    return finished
+
+
 def _check_resume(folder: Path, settings: BenchSettings) -> None:
     saved_path = folder / SETTINGS_FILE
     if not saved_path.exists():
@@ -139,13 +155,7 @@ def run_bench(settings: BenchSettings, out: str | os.PathLike, *, resume: bool =
         _check_resume(folder, settings)
     write_json_atomic(folder / SETTINGS_FILE, settings.to_dict())
     todo = settings.conditions()
-    done = read_trials(trials_path)
-    counts = Counter(t["key"] for t in done if "key" in t)
-    finished = {c.key for c in todo if counts[c.key] >= settings.trials}
-    kept = [t for t in done if t.get("key") in finished]
-    if len(kept) != len(done):  # drop the unfinished conditions' partial trials
-        with open(trials_path, "w") as fh:
-            fh.writelines(json.dumps(t) + "\n" for t in kept)
+    finished = keep_finished(trials_path, settings.trials)
     pending = [c for c in todo if c.key not in finished]
     total = len(todo) * settings.trials
     count = len(finished) * settings.trials

@@ -208,16 +208,15 @@ def _cmd_grasp_bench(args: argparse.Namespace) -> int:
 
     settings = bench_settings(args)
     check_writable_dir(args.out)
-    total = len(settings.conditions()) * settings.trials
     bar = None
     if not args.json and sys.stderr.isatty() or args.progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=total, unit="trial", desc="grasp-bench", file=sys.stderr)
+        bar = tqdm(unit="trial", desc="grasp-bench", file=sys.stderr)
 
-    def progress(done: int, _total: int) -> None:
+    def progress(done: int, total: int) -> None:
         if bar is not None:
-            bar.n = done
+            bar.total, bar.n = total, done
             bar.refresh()
 
     try:

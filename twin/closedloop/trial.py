@@ -54,6 +54,7 @@ from twin.robot.errors import GraspFailedError, PhysicsBlowUpError
 from twin.robot.grasp_check import GraspOutcome
 from twin.robot.runner import MotionRunner
 from twin.robot.sim_setup import prepare_scene
+from twin.robot.verify import tilt_deg
 from twin.robot.waypoints import step_chain
 from twin.robot.world_model import WorldModel
 from twin.scenes.builder import SceneConfig, build_scene, piece_body_name
@@ -111,7 +112,7 @@ def score(scene, name: str, target: chess.Square, others_before: dict[str, np.nd
     pose = true_board_pose(scene)
     offset = board_geometry.world_to_board(pos[None], pose)[0, :2] - \
         board_geometry.square_centre_board(target)
-    tilt = math.degrees(math.acos(float(np.clip(R[2, 2], -1.0, 1.0))))
+    tilt = tilt_deg(R)
     moved = {k: float(np.linalg.norm(scene.piece_pose(k)[0] - p))
              for k, p in others_before.items()}
     if tilt > motion_config.UPRIGHT_TOLERANCE_DEG:

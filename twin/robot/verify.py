@@ -63,7 +63,8 @@ def piece_positions(scene: TwinScene) -> dict[str, np.ndarray]:
     return {p.name: scene.piece_pose(p.name)[0] for p in scene.placements}
 
 
-def _tilt_deg(rotation: np.ndarray) -> float:
+def tilt_deg(rotation: np.ndarray) -> float:
+    """Return the tilt (deg) of a body's vertical axis from the world's vertical."""
     return math.degrees(math.acos(float(np.clip(rotation[2, 2], -1.0, 1.0))))
 
 
@@ -110,7 +111,7 @@ def verify_position(
             if square != target or not on_surface:
                 where = chess.square_name(square) if square is not None and on_surface else "off the board"
                 problems.append(f"{name} should stand on {chess.square_name(target)} but is {where}")
-            tilt = _tilt_deg(rot)
+            tilt = tilt_deg(rot)
             if tilt > motion_config.UPRIGHT_TOLERANCE_DEG:
                 problems.append(f"{name} is tilted by {tilt:.0f} deg")
             if square is not None and on_surface:

@@ -23,6 +23,11 @@ from twin.board_geometry import square_centre_world
 from twin.scenes.builder import TwinScene
 
 
+def _reserve_layout(scene: TwinScene) -> dict[str, tuple[float, float]]:
+    """Return where the robot laid out its reserve pieces (the scene's placements, not physics)."""
+    return {p.name: p.xy for p in scene.placements if p.square is None}
+
+
 @dataclass(frozen=True)
 class WorldModel:
     """The robot's belief.
@@ -43,15 +48,14 @@ class WorldModel:
     @classmethod
     def oracle(cls, scene: TwinScene) -> "WorldModel":
         """Return the truth's world model: the scene's board pose, the reserve as laid out."""
-        reserve = {p.name: p.xy for p in scene.placements if p.square is None}
-        return cls(scene.config.board_pose, reserve, source="truth")
+        return cls(scene.config.board_pose, _reserve_layout(scene), source="truth")
 
     @classmethod
     def localized(cls, scene: TwinScene, board_pose: config.BoardPose,
                   compensation: tuple[float, float] = (0.0, 0.0)) -> "WorldModel":
         """Return a belief with a localized board; the reserve as the robot laid it out."""
-        reserve = {p.name: p.xy for p in scene.placements if p.square is None}
-        return cls(board_pose, reserve, tuple(float(v) for v in compensation), "localized")
+        return cls(board_pose, _reserve_layout(scene), tuple(float(v) for v in compensation),
+                   "localized")
 
     def square_xy(self, square: chess.Square) -> np.ndarray:
         """Return the believed world (x, y) of a square's centre."""
