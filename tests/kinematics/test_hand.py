@@ -43,3 +43,17 @@ def test_hand_down_rotation_closes_along_the_yaw():
 def test_a_target_out_of_reach_is_a_typed_error(ik):
     with pytest.raises(UnreachablePoseError, match="cannot point down"):
         ik.solve(np.array([0.0, 2.0, 0.1]), 0.0, max_iterations=30)
+
+
+
+def test_an_unreachable_target_stalls_and_gives_up_early(ik, monkeypatch):
+    calls = []
+    original_step = ik._step
+    monkeypatch.setattr(ik, "_step", lambda hard: calls.append(hard) or original_step(hard))
+    with pytest.raises(UnreachablePoseError):
+        ik.solve(np.array([0.0, 2.0, 0.1]), 0.0, max_iterations=300)
+    assert 0 < len(calls) < 100  # stalled, far short of the budget
+    calls.clear()
+    with pytest.raises(UnreachablePoseError):
+        ik.solve(np.array([0.0, 2.0, 0.1]), 0.0, max_iterations=300, patience=None)
+    assert len(calls) == 300  # without patience the whole budget is spent

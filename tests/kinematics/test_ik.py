@@ -38,3 +38,39 @@ def test_a_target_out_of_reach_is_a_typed_error():
     with pytest.raises(UnreachablePoseError, match="cannot reach") as info:
         solve_site_pose(model, robot.TCP_SITE, target, q0, max_iterations=50)
     assert isinstance(info.value, TwinError)
+
+
+class _Line:
+    """A stand-in configuration and frame: the error follows a given sequence."""
+
+    def __init__(self, errors):
+        self.errors = list(errors)
+        self.k = -1
+
+    def integrate_inplace(self, velocity, dt):
+        self.k += 1
+
+    def compute_error(self, configuration):
+        return np.array([self.errors[self.k], 0, 0, self.errors[self.k], 0, 0])
+
+
+def test_converge_gives_up_when_the_error_stops_dropping():
+    from twin.kinematics.ik import converge
+
+    def step(pos_err, rot_err):
+        return None
+
+    def done(pos_err, rot_err):
+        return pos_err < 1e-3
+
+    stuck = _Line([1.0, 0.5, 0.4] + [0.4] * 50)
+    iterations, pos, _ = converge(stuck, stuck, step, 0.1, done, 50, patience=5)
+    assert iterations is None and stuck.k == 2 + 5  # three steps of progress, then five without
+    slow = _Line([0.9 ** k for k in range(1, 80)])  # 10 % a step: progress, however slow
+    iterations, pos, _ = converge(slow, slow, step, 0.1, done, 100, patience=5)
+    assert iterations == 66 and pos < 1e-3
+    jumpy = _Line([1.0, 2.0, 3.0, 0.5, 1e-4])  # worse for a while, then better than ever
+    assert converge(jumpy, jumpy, step, 0.1, done, 10, patience=3)[0] == 5
+    no_patience = _Line([0.4] * 20)
+    assert converge(no_patience, no_patience, step, 0.1, done, 20)[0] is None
+    assert no_patience.k == 19

@@ -37,6 +37,11 @@ ARM_DOF = 7
 LIMIT_CLEARANCE = 0.01
 #: Closest distance (m) two links of the arm may come to each other in a solution.
 SELF_COLLISION_DISTANCE = 0.005
+#: Iterations without progress after which a solve gives up (:func:`twin.kinematics.ik.converge`).
+#: Reachable targets converge steadily (in under 30 iterations from any of the planner's seeds);
+#: an unreachable one stalls within some 20 iterations at a constant error and would otherwise
+#: spend the whole budget, which made up most of the planning time.
+STALL_PATIENCE = 15
 #: Position error (m) and rotation error (rad) below which the frame task becomes a constraint.
 _HARD_RADIUS = 0.02
 _HARD_ANGLE = 0.2
@@ -106,6 +111,7 @@ class HandIK:
         position_tolerance: float = 2e-5,
         rotation_tolerance: float = 2e-4,
         max_iterations: int = 300,
+        patience: int | None = STALL_PATIENCE,
     ) -> np.ndarray:
         """Return the 7 arm joint angles that put the TCP at a position, pointing down.
 
@@ -119,9 +125,12 @@ class HandIK:
             position_tolerance: Success threshold on the position error (m).
             rotation_tolerance: Success threshold on the rotation error (rad).
             max_iterations: Iteration budget.
+            patience: Iterations without progress after which the solve gives up (None: use
+                the whole budget).
 
         Raises:
-            UnreachablePoseError: If the tolerances are not met within the budget.
+            UnreachablePoseError: If the tolerances are not met within the budget (or the solve
+                stalls).
         """
         target = make_transform(hand_down_rotation(yaw), np.asarray(position, dtype=float))
         self.frame.set_target(mink.SE3.from_matrix(target))
@@ -145,13 +154,13 @@ class HandIK:
             return pos_err < position_tolerance and rot_err < rotation_tolerance
 
         iterations, pos_err, rot_err = converge(self.configuration, self.frame, step, self.dt,
-                                                converged, max_iterations)
+                                                converged, max_iterations, patience)
         if iterations is not None:
             return self.configuration.q[:ARM_DOF].copy()
         raise UnreachablePoseError(
             f"the hand cannot point down at {np.round(position, 4).tolist()} (yaw "
             f"{math.degrees(yaw):.0f} deg): {pos_err * 1000:.1f} mm / "
-            f"{math.degrees(rot_err):.2f} deg away after {max_iterations} iterations"
+            f"{math.degrees(rot_err):.2f} deg away, not converging within {max_iterations} iterations"
         )
 
     def _step(self, hard: bool) -> np.ndarray | None:

@@ -22,6 +22,8 @@ from twin.kinematics.errors import UnreachablePoseError
 
 #: The quadratic-program solver behind mink's differential IK.
 QP_SOLVER = "daqp"
+#: A solve makes progress while an error drops below this fraction of its best value so far.
+STALL_IMPROVEMENT = 0.99
 
 
 @dataclass(frozen=True)
@@ -64,8 +66,15 @@ def converge(
     dt: float,
     converged: Callable[[float, float], bool],
     max_iterations: int,
+    patience: int | None = None,
 ) -> tuple[int | None, float, float]:
     """Integrate differential IK velocities until a frame task has converged.
+
+    With ``patience``, a solve that stalls gives up early: when for that many iterations in a
+    row neither the position nor the rotation error has dropped below
+    :data:`STALL_IMPROVEMENT` of its best value so far (the frame is pressed against a joint
+    limit or out of reach; a target in reach converges steadily), it fails as if the budget had
+    run out.
 
     Args:
         configuration: The configuration, integrated in place.
@@ -75,17 +84,30 @@ def converge(
         dt: Integration step.
         converged: Tells from the (position, rotation) error whether the frame is there.
         max_iterations: Iteration budget.
+        patience: Iterations without progress after which the solve fails (None: never).
 
     Returns:
-        (iterations used, or None if the budget ran out; position error; rotation error).
+        (iterations used, or None if the budget ran out or the solve stalled; position error;
+        rotation error).
     """
     pos_err = rot_err = math.inf
+    best_pos = best_rot = math.inf
+    stalled = 0
     for iteration in range(1, max_iterations + 1):
         velocity = step(pos_err, rot_err)
         configuration.integrate_inplace(velocity, dt)
         pos_err, rot_err = frame_error(frame, configuration)
         if converged(pos_err, rot_err):
             return iteration, pos_err, rot_err
+        if patience is None:
+            continue
+        if pos_err < STALL_IMPROVEMENT * best_pos or rot_err < STALL_IMPROVEMENT * best_rot:
+            stalled = 0
+        else:
+            stalled += 1
+            if stalled >= patience:
+                break
+        best_pos, best_rot = min(best_pos, pos_err), min(best_rot, rot_err)
     return None, pos_err, rot_err
 
 
