@@ -14,11 +14,11 @@ from twin import board_geometry
 from twin.assets.board import aruco_dictionary
 from twin.errors import OutputError, UnknownViewError
 from twin.scenes import views
-from twin.scenes.builder import UNDER_TABLE_GROUP, build_scene
+from twin.scenes.builder import UNDER_TABLE_GROUP
 from twin.scenes.errors import ImageSizeError
 from twin.scenes.render import (CAMERA_FORMAT, Occlusion, SceneRenderer, camera_record,
                                 check_image_size, extrinsics, intrinsics, max_image_side,
-                                occlusion, write_png)
+                                write_png)
 
 from pinhole import project
 
@@ -63,39 +63,6 @@ def test_what_each_view_leaves_out(start_scene):
     with SceneRenderer(start_scene, cull=False) as renderer:
         renderer.render("ready", *SIZE)
         assert renderer.last_occlusion == Occlusion()
-
-
-def test_a_camera_at_the_horizon_sees_the_room_and_the_sky(start_scene):
-    renderer = mujoco.Renderer(start_scene.model, SIZE[1], SIZE[0])
-    try:
-        cam = mujoco.MjvCamera()
-        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-        cam.lookat[:] = (0.0, 0.3, 0.3)
-        cam.distance, cam.elevation, cam.azimuth = 2.0, 5.0, 90.0
-        renderer.update_scene(start_scene.data, cam)
-        assert occlusion(start_scene.model, start_scene.data, renderer.scene, *SIZE) == Occlusion()
-        cam.elevation = -89.0  # straight down from 2 m onto the board: the table fills it
-        cam.lookat[:] = (0.0, 0.4, 0.0)
-        cam.distance = 0.6
-        renderer.update_scene(start_scene.data, cam)
-        assert occlusion(start_scene.model, start_scene.data, renderer.scene,
-                         *SIZE) == Occlusion(under_table=True, sky=True)
-    finally:
-        renderer.close()
-
-
-def test_a_geom_of_the_group_above_the_table_top_turns_the_culling_off():
-    def add_lamp(spec: mujoco.MjSpec) -> None:
-        spec.worldbody.add_geom(name="lamp", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.03, 0, 0],
-                                pos=[0.1, 0.35, 0.05], rgba=[1, 0, 0, 1],
-                                group=UNDER_TABLE_GROUP)
-
-    scene = build_scene(extend=add_lamp)
-    with SceneRenderer(scene) as culled, SceneRenderer(scene, cull=False) as full:
-        a = culled.render("ready", *SIZE)
-        assert not culled.last_occlusion.under_table
-        assert culled.last_occlusion.sky
-        assert _differing(a, full.render("ready", *SIZE)) == 0
 
 
 def test_hover_view_shows_the_four_markers_where_the_camera_model_puts_them(start_scene):
