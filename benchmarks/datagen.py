@@ -85,7 +85,7 @@ def stage_profile(width: int, height: int, images: int) -> dict:
         maker.renderer.update(maker.scene.data, maker.camera)
         bgr, _ = maker.renderer.bgr()
         lap("render RGB")
-        labels = maker.renderer.labels(labels_of)
+        labels = maker.renderer.labels(labels_of, maker._under_pieces())
         lap("render segmentation")
         maker.visibility.estimate(labels, staged.placements, maker.scene.data, maker.K, T)
         lap("visibility")

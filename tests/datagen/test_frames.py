@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import chess
 import numpy as np
 import pytest
 
 from twin.datagen.frames import OCCLUDER, FrameRenderer, RenderSettings
+from twin.datagen.randomize import draw_params
+from twin.datagen.sample import SampleMaker
+from twin.datagen.settings import GenerationConfig
 from twin.scenes import render
+from twin.scenes.builder import piece_body_name
 
 pytestmark = pytest.mark.slow
 
@@ -30,3 +35,31 @@ def test_colour_depth_and_labels_of_one_view(pool_scene):
         assert np.count_nonzero(everything) >= np.count_nonzero(labels)
     with pytest.raises(ValueError, match="exceeds the scene's off-screen buffer"):
         FrameRenderer(model, RenderSettings(4000, 90))
+
+
+def test_culling_and_leaving_the_boards_out_of_the_segmentation_change_nothing(pool_scene):
+    cfg = GenerationConfig(positions=1, width=160, height=90)
+    maker = SampleMaker(cfg, scene=pool_scene)
+    model = pool_scene.model
+    full = FrameRenderer(model, RenderSettings(160, 90, cfg.shadow_size, cfg.samples, cull=False))
+    try:
+        board = chess.Board()
+        params = draw_params(np.random.default_rng(3), board, cfg.ranges)
+        placements = maker.stage.apply(params, board).placements
+        geom_labels = maker._base_labels.copy()
+        for place in placements:
+            geom_labels[maker._piece_geoms[piece_body_name(place.name)]] = place.square + 1
+        below = maker._under_pieces()
+        assert model.geom("table").id in below and model.geom("board").id in below
+        images = []
+        for renderer, leave_out in ((maker.renderer, below), (full, [])):
+            renderer.update(pool_scene.data, maker.camera)
+            images.append((renderer.bgr()[0], renderer.labels(geom_labels, leave_out)))
+        assert maker.renderer._culler.last_unseen > 0
+        (a, la), (b, lb) = images
+        assert np.count_nonzero(np.any(a != b, axis=-1)) <= 2
+        assert np.count_nonzero(la != lb) <= 2
+        assert len(set(np.unique(la)) - {0, OCCLUDER}) == len(placements)
+    finally:
+        full.close()
+        maker.close()

@@ -1,10 +1,12 @@
 """One RGB render and one segmentation render per image, into reused buffers.
 
 A lean counterpart of :class:`twin.scenes.render.SceneRenderer` for the generator's hot loop:
-one GL context of the image size per process, the scene updated once per image, no skybox and
-no mirror reflections (invisible behind the table and the wall, and each costs a full pass with
-Mesa's llvmpipe), multisampling and the shadow map size set when the context is made, and the
-segmentation decoded straight into a per-image label map through a lookup table.
+one GL context of the image size per process, the scene updated once per image through the same
+:class:`twin.scenes.culling.Culler` (what the view cannot show or shadow is left out: the room
+below the table top and most of the arm), no skybox and no mirror reflections (invisible behind
+the table and the wall, and each costs a full pass with Mesa's llvmpipe), multisampling and the
+shadow map size set when the context is made, and the segmentation decoded straight into a
+per-image label map through a lookup table.
 """
 
 from __future__ import annotations
@@ -14,6 +16,9 @@ from dataclasses import dataclass
 import cv2
 import mujoco
 import numpy as np
+
+from twin.scenes.builder import UNDER_TABLE_GROUP
+from twin.scenes.culling import Culler, update_without
 
 #: Label of a segmentation pixel that shows something that can hide a piece (robot, distractor).
 OCCLUDER = 255
@@ -28,12 +33,15 @@ class RenderSettings:
         height: Image height (px).
         shadow_size: Side of the shadow map (px).
         samples: Multisampling (0: none; the sensor blur anti-aliases).
+        cull: Leave out what the view cannot show (:mod:`twin.scenes.culling`; the image is
+            the same). False draws everything, for comparisons.
     """
 
     width: int
     height: int
     shadow_size: int = 1024
     samples: int = 0
+    cull: bool = True
 
 
 class FrameRenderer:
@@ -61,18 +69,30 @@ class FrameRenderer:
         self._con.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
         self._rect = mujoco.MjrRect(0, 0, w, h)
         self._scn = mujoco.MjvScene(model, maxgeom=4000)
+        self._seg_scn = mujoco.MjvScene(model, maxgeom=4000)
         self._opt = mujoco.MjvOption()
+        self._seg_opt = mujoco.MjvOption()
+        self._data: mujoco.MjData | None = None
         self._cam = mujoco.MjvCamera()
         self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._rgb = np.empty((h, w, 3), np.uint8)
         self._seg = np.empty((h, w, 3), np.uint8)
         self._depth = np.empty((h, w), np.float32)
+        self._culler: Culler | None = None
 
     def update(self, data: mujoco.MjData, camera: str) -> None:
         """Take the scene from ``data`` as seen by a named camera (once per image)."""
         self._cam.fixedcamid = self.model.camera(camera).id
-        mujoco.mjv_updateScene(self.model, data, self._opt, None, self._cam,
-                               mujoco.mjtCatBit.mjCAT_ALL, self._scn)
+        self._data = data
+        if self._culler is None or self._culler.data is not data:
+            self._culler = Culler(self.model, data, enabled=self.settings.cull)
+
+        def update(option: mujoco.MjvOption) -> mujoco.MjvScene:
+            mujoco.mjv_updateScene(self.model, data, option, None, self._cam,
+                                   mujoco.mjtCatBit.mjCAT_ALL, self._scn)
+            return self._scn
+
+        self._culler.update(update, self._opt, self.settings.width, self.settings.height)
         self._scn.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
         self._scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
 
@@ -84,8 +104,6 @@ class FrameRenderer:
             (or None).
         """
         self._gl.make_current()
-        self._scn.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 0
-        self._scn.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 0
         mujoco.mjr_render(self._rect, self._scn, self._con)
         mujoco.mjr_readPixels(self._rgb, self._depth if depth else None, self._rect, self._con)
         bgr = cv2.cvtColor(cv2.flip(self._rgb, 0), cv2.COLOR_RGB2BGR)
@@ -97,21 +115,38 @@ class FrameRenderer:
         far = np.float32(self.model.vis.map.zfar * extent)
         return near * far / ((far - near) * self._depth + near)  # depth map: 0 at far
 
-    def labels(self, geom_labels: np.ndarray) -> np.ndarray:
+    def labels(self, geom_labels: np.ndarray, below: list[int] = ()) -> np.ndarray:
         """Render the segmentation and map each pixel to a label (H, W) uint8.
 
         Args:
             geom_labels: Label (uint8) of each model geom; pixels of no geom (background) get 0.
+            below: Geoms of label 0 that hide nothing labelled (e.g. the table and the board
+                under the pieces, :func:`twin.scenes.culling.flat_geoms_below`): left out of the
+                segmentation, whose fill they would dominate. What the view's culling left out
+                (the room below the table top, the geoms it cannot show) is left out too.
         """
         self._gl.make_current()
-        self._scn.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 1
-        self._scn.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 1
-        mujoco.mjr_render(self._rect, self._scn, self._con)
+        culled = [] if self._culler is None else self._culler.unseen
+        leave_out = sorted(set(culled) | set(below))
+        room = self._culler is not None and self._culler.last_occlusion.under_table
+        self._seg_opt.geomgroup[UNDER_TABLE_GROUP] = 0 if room else 1
+
+        def update(option: mujoco.MjvOption) -> mujoco.MjvScene:
+            mujoco.mjv_updateScene(self.model, self._data, option, None, self._cam,
+                                   mujoco.mjtCatBit.mjCAT_ALL, self._seg_scn)
+            return self._seg_scn
+
+        scn = update_without(self.model, leave_out, update, self._seg_opt)
+        scn.flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = 1
+        scn.flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 1
+        scn.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
+        scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        mujoco.mjr_render(self._rect, scn, self._con)
         mujoco.mjr_readPixels(self._seg, None, self._rect, self._con)
-        n = self._scn.ngeom
+        n = scn.ngeom
         lut = np.zeros(max(n + 1, 256), np.uint8)
         for i in range(n):
-            g = self._scn.geoms[i]
+            g = scn.geoms[i]
             if g.segid >= 0 and g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.objid >= 0:
                 lut[g.segid + 1] = geom_labels[g.objid]
         if n + 1 < 256:  # ids fit the red channel: one table lookup

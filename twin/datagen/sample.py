@@ -23,7 +23,7 @@ from twin.core.piece_classes import LABEL_SYMBOLS
 from twin.datagen.settings import GenerationConfig, sample_seed
 from twin.datagen.visibility import VisibilityEstimator
 from twin.perception.projection import BoardImageGeometry, project_board
-from twin.scenes import render
+from twin.scenes import culling, render
 from twin.scenes.builder import (PANDA_PREFIX, SceneConfig, TwinScene, build_scene,
                                  piece_body_name, pool_parking)
 from twin.scenes.sensor import Sensor
@@ -120,6 +120,15 @@ class SampleMaker:
             if name.startswith(PANDA_PREFIX) or name.startswith("dg_distractor"):
                 self._base_labels[g] = OCCLUDER
         self._piece_geoms = {b: model.geom(f"{b}_visual").id for b in self._bodies}
+        self._board_geom = model.geom("board").id
+
+    def _under_pieces(self) -> list[int]:
+        """The flat boxes of label 0 under the board's top face (table, board): no piece hides
+        behind them, so the segmentation leaves them out."""
+        board = self._board_geom
+        top = self.scene.data.geom_xpos[board][2] + self.scene.model.geom_size[board][2]
+        return [g for g in culling.flat_geoms_below(self.scene.model, self.scene.data, top)
+                if self._base_labels[g] == 0]
 
     def _geometry(self, pose: config.BoardPose) -> tuple[np.ndarray, BoardImageGeometry]:
         T = render.extrinsics(self.scene, "hand")
@@ -172,7 +181,7 @@ class SampleMaker:
             geom_labels[self._piece_geoms[piece_body_name(place.name)]] = place.square + 1
         self.renderer.update(self.scene.data, self.camera)
         bgr, depth = self.renderer.bgr(depth=self.cfg.depth)
-        labels = self.renderer.labels(geom_labels)
+        labels = self.renderer.labels(geom_labels, self._under_pieces())
         vis = self.visibility.estimate(labels, placements, self.scene.data, self.K, T)
         bgr, params.sensor.auto_gains = self.sensor.apply(bgr, params.sensor)
         pieces, offsets, yaws = self._square_arrays(board, params)
