@@ -174,3 +174,30 @@ def test_crops_of_an_image_take_one_shift_per_square():
     assert not np.array_equal(shifted[1], crops.piece_crops(image, geometry, [chess.E4])[0])
     with pytest.raises(ValueError):
         crops.occupancy_crops(image, geometry, squares, [(0, 0)])
+
+
+def test_batched_crops_are_the_crops_cut_one_by_one():
+    image = np.random.default_rng(5).integers(0, 256, (540, 960, 3), dtype=np.uint8)
+    K = config.CameraIntrinsics(960, 540).matrix()
+    geometry = project_board(config.BoardPose(), K, look_at_opencv(config.READY_CAMERA_POSITION,
+                                                                    config.READY_CAMERA_TARGET))
+    squares = list(chess.SQUARES)
+    shifts = [(0.0, 0.0), (0.25, -0.25), (-4.5, 5.0), (6.0, 0.5)] * 16  # some leave the view
+    top = crops.piece_top_view(image, geometry)
+    for sh in (None, shifts):
+        one_by_one = []
+        for sq, s in zip(squares, sh or [crops.NO_SHIFT] * 64):  # the window, mirrored, pasted
+            x1, y1, x2, y2 = crops.piece_window(sq, s)
+            cut = crops._cut(top, x1, y1, x2 - x1, y2 - y1)
+            cut = cut[:, ::-1] if chess.square_file(sq) < 4 else cut
+            canvas = np.zeros((200, 100, 3), np.uint8)
+            canvas[200 - cut.shape[0]:, :cut.shape[1]] = cut
+            one_by_one.append(canvas)
+        batch = crops.cut_piece_crops(top, np.array(squares), sh)
+        assert np.array_equal(batch, np.stack(one_by_one))
+        assert np.array_equal(batch, crops.piece_crops(image, geometry, squares, sh))
+        occ_top = crops.occupancy_top_view(image, geometry)
+        assert np.array_equal(crops.occupancy_crops(image, geometry, squares, sh),
+                              np.stack([crops.occupancy_crop(occ_top, sq, s) for sq, s in
+                                        zip(squares, sh or [crops.NO_SHIFT] * 64)]))
+    assert crops.cut_piece_crops(top, []).shape == (0, 200, 100, 3)

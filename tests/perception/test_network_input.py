@@ -6,7 +6,15 @@ import numpy as np
 import pytest
 import torch
 
-from twin.perception.network_input import IMAGENET_MEAN, IMAGENET_STD, prepare_crops, to_input
+import cv2
+
+from twin.perception.network_input import (
+    IMAGENET_MEAN,
+    IMAGENET_STD,
+    prepare_crops,
+    stacks_exactly,
+    to_input,
+)
 
 
 def test_crops_are_resized_with_the_area_filter():
@@ -36,3 +44,29 @@ def test_input_is_channels_first_and_normalized_with_imagenets_statistics():
     white = to_input(np.full((1, 1, 1, 3), 255, np.uint8)).flatten()
     expected = (1 - np.array(IMAGENET_MEAN)) / np.array(IMAGENET_STD)
     np.testing.assert_allclose(white.numpy(), expected, rtol=1e-6)
+
+
+@pytest.mark.parametrize("crop_hw, input_hw", [((200, 100), (128, 64)), ((100, 100), (50, 50)),
+                                               ((100, 100), (64, 64)), ((200, 100), (100, 50)),
+                                               ((200, 100), (150, 75)), ((100, 100), (120, 120))])
+def test_crops_resized_in_one_call_are_those_resized_one_by_one(crop_hw, input_hw):
+    crops = np.random.default_rng(2).integers(0, 256, (5, *crop_hw, 3), dtype=np.uint8)
+    one_by_one = np.stack([cv2.resize(c, input_hw[::-1], interpolation=cv2.INTER_AREA)
+                           for c in crops])
+    assert np.array_equal(prepare_crops(crops, input_hw), one_by_one)
+
+
+def test_only_a_shrink_by_a_dyadic_ratio_is_stacked():
+    assert stacks_exactly((200, 100), (128, 64)) and stacks_exactly((100, 100), (50, 50))
+    assert not stacks_exactly((200, 100), (150, 75))  # 4/3: the rows' positions are rounded
+    assert not stacks_exactly((100, 100), (120, 120))  # enlarging interpolates across crops
+    assert not stacks_exactly((200, 100), (128, 128))
+
+
+def test_numpy_and_tensor_batches_give_the_same_input_bit_for_bit():
+    batch = np.random.default_rng(4).integers(0, 256, (3, 8, 5, 3), dtype=np.uint8)
+    keep = batch.copy()
+    from_numpy = to_input(batch)
+    assert torch.equal(from_numpy, to_input(torch.from_numpy(batch)))
+    assert from_numpy.is_contiguous(memory_format=torch.channels_last)
+    assert np.array_equal(batch, keep)

@@ -148,14 +148,20 @@ def piece_crop(top_view: np.ndarray, square: chess.Square, shift: Shift = NO_SHI
     The window (shifted by ``shift``, squares in the board frame, before mirroring) is mirrored
     on files a-d and pasted at the bottom left of a black canvas.
     """
+    width, height = PIECE_CROP_SIZE
+    out = np.zeros((height, width) + top_view.shape[2:], dtype=top_view.dtype)
+    _paste_piece_window(out, top_view, square, shift)
+    return out
+
+
+def _paste_piece_window(canvas: np.ndarray, top_view: np.ndarray, square: chess.Square,
+                        shift: Shift) -> None:
+    """Paste a square's piece window, mirrored on files a-d, at the bottom left of a black canvas."""
     x1, y1, x2, y2 = piece_window(square, shift)
     crop = _cut(top_view, x1, y1, x2 - x1, y2 - y1)
     if chess.square_file(square) < 4:
         crop = crop[:, ::-1]
-    width, height = PIECE_CROP_SIZE
-    out = np.zeros((height, width) + top_view.shape[2:], dtype=top_view.dtype)
-    out[height - crop.shape[0]:, :crop.shape[1]] = crop
-    return out
+    canvas[canvas.shape[0] - crop.shape[0]:, :crop.shape[1]] = crop
 
 
 def _with_shifts(squares: Iterable[chess.Square],
@@ -178,7 +184,11 @@ def occupancy_crops(image: np.ndarray, geometry: BoardImageGeometry,
     module docstring); the image is warped once.
     """
     top = occupancy_top_view(image, geometry)
-    return np.stack([occupancy_crop(top, sq, sh) for sq, sh in _with_shifts(squares, shifts)])
+    pairs = _with_shifts(squares, shifts)
+    out = np.empty((len(pairs), OCCUPANCY_CROP_PX, OCCUPANCY_CROP_PX) + top.shape[2:], top.dtype)
+    for i, (sq, sh) in enumerate(pairs):
+        out[i] = occupancy_crop(top, sq, sh)
+    return out
 
 
 def piece_crops(image: np.ndarray, geometry: BoardImageGeometry,
@@ -188,6 +198,19 @@ def piece_crops(image: np.ndarray, geometry: BoardImageGeometry,
 
     ``shifts``: one crop-window shift per square, as in :func:`occupancy_crops`.
     """
-    top = piece_top_view(image, geometry)
-    return np.stack([piece_crop(top, sq, sh) for sq, sh in _with_shifts(squares, shifts)])
+    return cut_piece_crops(piece_top_view(image, geometry), squares, shifts)
+
+
+def cut_piece_crops(top_view: np.ndarray, squares: Iterable[chess.Square] = chess.SQUARES,
+                    shifts: Sequence[Shift] | None = None) -> np.ndarray:
+    """Return the piece crops (N, 200, 100, C) of the given squares, cut from the piece top view
+    (:func:`piece_top_view`): :func:`piece_crops` without the warp, for cutting the crops of
+    one image in more than one batch.
+    """
+    pairs = _with_shifts((int(sq) for sq in squares), shifts)
+    width, height = PIECE_CROP_SIZE
+    out = np.zeros((len(pairs), height, width) + top_view.shape[2:], top_view.dtype)
+    for i, (sq, sh) in enumerate(pairs):  # pasted straight into the batch: no copy per crop
+        _paste_piece_window(out[i], top_view, sq, sh)
+    return out
 
