@@ -114,6 +114,9 @@ class Classifier:
         self.device = torch.device(device)
         self.folder = Path(folder)
         self.model, self.meta = load_checkpoint(folder, self.device)
+        #: What :meth:`predict_proba` runs: the model with its batch norms folded, channels-last
+        #: (:func:`twin.perception.networks.inference_network`).
+        self.network = networks.inference_network(self.model)
         self.classes: tuple[str, ...] = tuple(self.meta["classes"])
         self.input_hw = tuple(self.meta["input_hw"])
         norm = self.meta["normalization"]
@@ -133,5 +136,6 @@ class Classifier:
         out = []
         for i in range(0, len(prepared), batch_size):
             x = network_input.to_input(prepared[i:i + batch_size], self._mean, self._std)
-            out.append(torch.softmax(self.model(x.to(self.device)).float(), dim=1).cpu().numpy())
+            x = x.to(self.device).contiguous(memory_format=torch.channels_last)
+            out.append(torch.softmax(self.network(x).float(), dim=1).cpu().numpy())
         return np.concatenate(out)

@@ -14,6 +14,7 @@ by :mod:`twin.perception.network_input`, so torchvision's ``transform_input`` is
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -23,12 +24,13 @@ keep_triton_off_mesa_llvm()  # before torch(vision): a render may have loaded Me
 import torch  # noqa: E402
 import torchvision  # noqa: E402
 from torch import nn  # noqa: E402
+from torch.nn.utils.fusion import fuse_conv_bn_eval  # noqa: E402
 
 from twin.perception.errors import UnknownArchitectureError  # noqa: E402
 from twin.perception.tasks import ARCHITECTURE_NAMES  # noqa: E402
 
 __all__ = ["Architecture", "ARCHITECTURES", "PAPER_ARCHITECTURES", "FAST_ARCHITECTURES",
-           "SmallCNN", "get_architecture", "build_network"]
+           "SmallCNN", "get_architecture", "build_network", "inference_network"]
 
 
 @dataclass(frozen=True)
@@ -156,3 +158,43 @@ def build_network(arch: str | Architecture, num_classes: int) -> nn.Module:
     """
     arch = get_architecture(arch) if isinstance(arch, str) else arch
     return arch.build(num_classes, None)
+
+
+def _fuse_sequential(seq: nn.Sequential) -> nn.Sequential:
+    """``seq`` with every Conv2d directly followed by a BatchNorm2d folded into one Conv2d."""
+    layers, children = [], list(seq)
+    i = 0
+    while i < len(children):
+        layer = children[i]
+        if (isinstance(layer, nn.Conv2d) and i + 1 < len(children)
+                and isinstance(children[i + 1], nn.BatchNorm2d)):
+            layers.append(fuse_conv_bn_eval(layer, children[i + 1]))
+            i += 2
+            continue
+        layers.append(_fuse_children(layer))
+        i += 1
+    return nn.Sequential(*layers)
+
+
+def _fuse_children(module: nn.Module) -> nn.Module:
+    """``module`` with the conv + batch norm pairs of every plain ``nn.Sequential`` in it fused."""
+    if type(module) is nn.Sequential:
+        return _fuse_sequential(module)
+    for name, child in module.named_children():
+        setattr(module, name, _fuse_children(child))
+    return module
+
+
+def inference_network(model: nn.Module) -> nn.Module:
+    """Return a copy of an eval-mode network made faster for inference on a CPU.
+
+    Each batch norm that directly follows a convolution in a plain ``nn.Sequential`` (all of
+    :class:`SmallCNN`'s; torchvision's blocks keep theirs) is folded into that convolution's weights and bias, and the weights are
+    stored channels-last, the layout oneDNN's convolutions run fastest in (feed the network
+    channels-last inputs). The outputs equal the original's up to float rounding (about 1e-6 on
+    the logits). The original is left as it is.
+    """
+    if model.training:
+        raise ValueError("inference_network needs a model in eval mode")
+    fused = _fuse_children(copy.deepcopy(model)).eval()
+    return fused.to(memory_format=torch.channels_last)
