@@ -8,7 +8,12 @@ import pytest
 
 from twin.errors import RecognitionInputError
 from twin.perception import legality
-from twin.perception.decode import decode_valid_placement, label_log_likelihoods
+from twin.perception.decode import (
+    PIECE_SCREEN,
+    decode_valid_placement,
+    label_log_likelihoods,
+    unclassified_squares_matter,
+)
 from twin.core.piece_classes import CHESSCOG_PIECE_CLASSES, PIECE_CLASSES
 from twin.perception.fen import assemble_placement, class_index
 
@@ -129,3 +134,57 @@ def test_bad_input_is_named():
         decode_valid_placement(occupancy, pieces * 5)
     with pytest.raises(RecognitionInputError, match="12 distinct"):
         decode_valid_placement(occupancy, pieces, classes=PIECE_CLASSES[:11] + ("B",))
+
+
+def _random_reading(rng, board: chess.BaseBoard):
+    """Noisy probabilities of ``board``: some squares doubtful, some pieces confused."""
+    occupancy, pieces = _arrays_for(board, sure=0.9)
+    occupancy = np.clip(occupancy + rng.normal(0, 0.2, 64), 0, 1) ** rng.uniform(0.5, 3)
+    pieces = pieces * rng.uniform(0.2, 1.0, (64, 12)) ** 3
+    return occupancy, pieces / pieces.sum(axis=1, keepdims=True)
+
+
+def test_unclassified_squares_that_cannot_matter_leave_the_decoding_unchanged():
+    rng = np.random.default_rng(3)
+    boards = [chess.BaseBoard(), chess.BaseBoard("4k3/8/8/8/8/8/8/4K3"),
+              chess.BaseBoard("r1bq1rk1/pp2bppp/2n1pn2/3p4/3P4/2NBPN2/PP3PPP/R2Q1RK1")]
+    told = {True: 0, False: 0}
+    for i in range(300):
+        occupancy, pieces = _random_reading(rng, boards[i % 3])
+        classified = occupancy >= rng.choice([PIECE_SCREEN, 0.2, 0.45])
+        matter = unclassified_squares_matter(occupancy, np.where(classified[:, None], pieces, 0),
+                                             classified)
+        told[matter] += 1
+        if matter:
+            continue
+        full = decode_valid_placement(occupancy, pieces).placement_fen
+        for fill in (np.zeros((64, 12)), rng.dirichlet(np.full(12, 0.2), 64)):
+            fill[:, PIECE_CLASSES.index("k")] = 1.0  # a king on every unseen square, at worst
+            fill /= fill.sum(axis=1, keepdims=True)
+            screened = np.where(classified[:, None], pieces, fill)
+            assert decode_valid_placement(occupancy, screened).placement_fen == full
+    assert told[True] > 10 and told[False] > 100  # both answers were put to the test
+
+
+def test_a_king_only_an_unclassified_square_can_hold_matters():
+    board = chess.BaseBoard("4k3/8/8/8/8/8/8/4K3")
+    occupancy, pieces = _arrays_for(board)
+    occupancy[chess.E8] = 0.02  # the black king all but missed by the occupancy classifier
+    classified = occupancy >= PIECE_SCREEN
+    assert not classified[chess.E8]
+    assert unclassified_squares_matter(occupancy, pieces, classified)
+    screened = np.where(classified[:, None], pieces, 0.0)
+    assert decode_valid_placement(occupancy, pieces).placement_fen == board.board_fen()
+    assert decode_valid_placement(occupancy, screened).placement_fen != board.board_fen()
+    assert not unclassified_squares_matter(occupancy, pieces, np.ones(64, bool))
+    occupancy[chess.E8] = 0.95
+    assert not unclassified_squares_matter(occupancy, pieces, occupancy >= PIECE_SCREEN)
+
+
+def test_an_unclassified_square_called_occupied_matters():
+    occupancy, pieces = _arrays_for(chess.BaseBoard())
+    classified = np.ones(64, bool)
+    classified[chess.A2] = False  # occupancy 0.95, but the piece classifier did not see it
+    assert unclassified_squares_matter(occupancy, pieces, classified)
+    with pytest.raises(RecognitionInputError, match="classified"):
+        unclassified_squares_matter(occupancy, pieces, classified[:10])

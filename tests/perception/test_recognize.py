@@ -48,12 +48,15 @@ def _stub_recognizer(monkeypatch, placement: str, decode: str = "argmax") -> Rec
     def occ_crops(image, geometry, squares=chess.SQUARES):
         return list(squares)
 
-    def piece_crops(image, geometry, squares=chess.SQUARES):
-        state["piece_squares"] = list(squares)
-        return list(squares)
+    def cut_piece_crops(top_view, squares=chess.SQUARES):
+        squares = [int(sq) for sq in squares]
+        state.setdefault("piece_batches", []).append(squares)
+        state["piece_squares"] = sorted(sq for batch in state["piece_batches"] for sq in batch)
+        return squares
 
     monkeypatch.setattr(crops, "occupancy_crops", occ_crops)
-    monkeypatch.setattr(crops, "piece_crops", piece_crops)
+    monkeypatch.setattr(crops, "piece_top_view", lambda image, geometry: None)
+    monkeypatch.setattr(crops, "cut_piece_crops", cut_piece_crops)
     occ.predict_proba = lambda squares: occ.answer(squares)
     pce.predict_proba = lambda squares: pce.answer(squares)
     rec._state = state
@@ -75,7 +78,7 @@ def test_reading_a_valid_start_position(monkeypatch):
     assert "pieces" not in d["squares"]["e4"]
 
 
-def test_valid_decoding_classifies_every_square_and_mends_a_second_king(monkeypatch):
+def test_valid_decoding_screens_the_empty_squares_and_mends_a_second_king(monkeypatch):
     rec = _stub_recognizer(monkeypatch, "4k3/8/8/8/8/8/8/3KK3", decode="valid")
     pce = rec.piece
     base = pce.answer
@@ -90,11 +93,38 @@ def test_valid_decoding_classifies_every_square_and_mends_a_second_king(monkeypa
 
     pce.predict_proba = answer
     reading = rec.read(IMAGE, None)
-    assert sorted(rec._state["piece_squares"]) == list(range(64))
+    # The empty squares (occupancy 0) cannot change the placement: only the occupied ones are seen.
+    assert rec._state["piece_squares"] == [chess.D1, chess.E1, chess.E8]
+    assert list(np.flatnonzero(reading.classified)) == [chess.D1, chess.E1, chess.E8]
     assert reading.recognition.placement_fen == "4k3/8/8/8/8/8/8/3QK3"
     assert reading.outcome == "ok"
     rec.decode = "argmax"
     assert rec.read(IMAGE, None).outcome == "retry"  # two white kings
+
+
+def test_valid_decoding_classifies_the_other_squares_when_a_king_may_stand_there(monkeypatch):
+    from twin.perception import recognize
+
+    readings = {}
+    for screen in (recognize.PIECE_SCREEN, 0.0):  # the screen, and every square classified
+        monkeypatch.setattr(recognize, "PIECE_SCREEN", screen)
+        rec = _stub_recognizer(monkeypatch, "4k3/8/8/8/8/8/8/4K3", decode="valid")
+        occ = rec.occupancy
+        base = occ.answer
+
+        def answer(squares, base=base):  # the black king on e8 is nearly missed
+            out = base(squares)
+            out[list(squares).index(chess.E8)] = (0.99, 0.01)
+            return out
+
+        occ.predict_proba = answer
+        readings[screen] = rec.read(IMAGE, None)
+        assert rec._state["piece_batches"][0] == ([chess.E1] if screen else list(range(64)))
+        assert rec._state["piece_squares"] == list(range(64))
+    screened, full = readings.values()
+    assert screened.recognition.placement_fen == full.recognition.placement_fen == "4k3/8/8/8/8/8/8/4K3"
+    assert screened.classified.all()
+    assert np.array_equal(screened.pieces, full.pieces)
 
 
 def test_an_unknown_decoder_is_named():

@@ -6,8 +6,11 @@ with; the occupancy classifier sees all 64 squares in one batch, the piece class
 occupied ones in another (chesscog's two stages). :func:`twin.perception.fen.assemble_placement`
 turns the probabilities into a placement square by square (``decode="argmax"``, chesscog's way),
 or :func:`twin.perception.decode.decode_valid_placement` into the most probable placement with
-one king a side and reachable material (``decode="valid"``; the piece classifier then sees all
-64 squares); :mod:`twin.perception.legality` checks it (step 1: a
+one king a side and reachable material (``decode="valid"``; the piece classifier then sees the
+squares whose occupancy reaches :data:`~twin.perception.decode.PIECE_SCREEN`, and the others
+only when :func:`~twin.perception.decode.unclassified_squares_matter` says they could change the
+placement, so that it is the one all 64 squares would give); :mod:`twin.perception.legality`
+checks it (step 1: a
 valid position, else :class:`~twin.perception.legality.Retry`; step 2, given the previous
 position: the legal move that explains the change, else :class:`~twin.perception.legality.Halt`).
 
@@ -27,7 +30,12 @@ import numpy as np
 
 from twin.errors import RecognitionInputError
 from twin.perception import crops, legality
-from twin.perception.decode import DECODERS, decode_valid_placement
+from twin.perception.decode import (
+    DECODERS,
+    PIECE_SCREEN,
+    decode_valid_placement,
+    unclassified_squares_matter,
+)
 from twin.perception.fen import DEFAULT_THRESHOLD, Recognition, assemble_placement
 from twin.perception.projection import BoardImageGeometry
 
@@ -59,12 +67,14 @@ class BoardReading:
     Attributes:
         recognition: The placement and per-square certainty (:class:`~twin.perception.fen.Recognition`).
         occupancy: (64,) probability that each square is occupied.
-        pieces: (64, 12) piece class probabilities (rows of empty squares are zero).
+        pieces: (64, 12) piece class probabilities (zero rows on the squares the piece
+            classifier did not see).
         classes: The piece classes of ``pieces``' columns.
         position: Step 1's outcome (:class:`~twin.perception.legality.Valid` or ``Retry``).
         move: Step 2's outcome when a previous position was given (``MoveFound``, ``NoChange``
             or ``Halt``), else None.
         seconds: Time per stage (crop, occupancy, piece, total).
+        classified: (64,) bool, the squares the piece classifier saw.
     """
 
     recognition: Recognition
@@ -74,6 +84,7 @@ class BoardReading:
     position: legality.PositionCheck
     move: legality.MoveOutcome | None = None
     seconds: dict[str, float] = field(default_factory=dict)
+    classified: np.ndarray | None = None
 
     @property
     def outcome(self) -> str:
@@ -161,10 +172,18 @@ class Recognizer:
             geometry: The board in this image.
 
         Returns:
-            (64,) occupancy probabilities, (64, 12) piece probabilities (zero rows on squares
-            the occupancy classifier calls empty, unless ``decode="valid"``, which classifies
-            every square), and the seconds per stage.
+            (64,) occupancy probabilities, (64, 12) piece probabilities (zero rows on the
+            squares the piece classifier did not see: those the occupancy classifier calls
+            empty, with ``decode="argmax"``; with ``"valid"``, those below
+            :data:`~twin.perception.decode.PIECE_SCREEN`, unless their probabilities could
+            change the decoded placement), and the seconds per stage.
         """
+        p_occ, p_piece, _, seconds = self._classify(image, geometry)
+        return p_occ, p_piece, seconds
+
+    def _classify(self, image: np.ndarray, geometry: BoardImageGeometry
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, float]]:
+        """:meth:`classify`, and the (64,) mask of the squares the piece classifier saw."""
         image = np.asarray(image)
         if image.ndim != 3 or image.shape[2] != 3 or image.dtype != np.uint8:
             raise RecognitionInputError(f"the image must be (H, W, 3) uint8 RGB, got "
@@ -173,16 +192,26 @@ class Recognizer:
         occ_crops = crops.occupancy_crops(image, geometry)
         t1 = time.perf_counter()
         p_occ = self.occupancy.predict_proba(occ_crops)[:, self.occupancy.classes.index("occupied")]
+        p_occ = p_occ.astype(np.float64)
         t2 = time.perf_counter()
-        occupied = (np.arange(64) if self.decode == "valid"
-                    else np.flatnonzero(p_occ > self.threshold))
+        valid = self.decode == "valid"
+        classified = p_occ >= PIECE_SCREEN if valid else p_occ > self.threshold
         p_piece = np.zeros((64, len(self.piece.classes)), np.float64)
-        if len(occupied):
-            piece_crops = crops.piece_crops(image, geometry, occupied.tolist())
-            p_piece[occupied] = self.piece.predict_proba(piece_crops)
+        top_view = None
+        if classified.any():
+            top_view = crops.piece_top_view(image, geometry)
+            squares = np.flatnonzero(classified)
+            p_piece[squares] = self.piece.predict_proba(crops.cut_piece_crops(top_view, squares))
+        if valid and unclassified_squares_matter(p_occ, np.clip(p_piece, 0.0, 1.0), classified,
+                                                 classes=self.piece.classes):
+            if top_view is None:
+                top_view = crops.piece_top_view(image, geometry)
+            squares = np.flatnonzero(~classified)
+            p_piece[squares] = self.piece.predict_proba(crops.cut_piece_crops(top_view, squares))
+            classified[:] = True
         t3 = time.perf_counter()
-        return p_occ.astype(np.float64), p_piece, {"crop_occupancy": t1 - t0, "occupancy": t2 - t1,
-                                                   "piece": t3 - t2}
+        return p_occ, p_piece, classified, {"crop_occupancy": t1 - t0, "occupancy": t2 - t1,
+                                            "piece": t3 - t2}
 
     def read(self, image: np.ndarray, geometry: BoardImageGeometry,
              previous: chess.Board | None = None, turn: chess.Color | None = None) -> BoardReading:
@@ -199,7 +228,7 @@ class Recognizer:
             The :class:`BoardReading`.
         """
         t0 = time.perf_counter()
-        p_occ, p_piece, seconds = self.classify(image, geometry)
+        p_occ, p_piece, classified, seconds = self._classify(image, geometry)
         p_piece = np.clip(p_piece, 0.0, 1.0)
         if self.decode == "valid":
             recognition = decode_valid_placement(p_occ, p_piece, classes=self.piece.classes)
@@ -219,4 +248,5 @@ class Recognizer:
         elif previous is not None and recognition.placement_fen == previous.board_fen():
             move = legality.NoChange()
         seconds["total"] = time.perf_counter() - t0
-        return BoardReading(recognition, p_occ, p_piece, self.piece.classes, position, move, seconds)
+        return BoardReading(recognition, p_occ, p_piece, self.piece.classes, position, move, seconds,
+                            classified)
