@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from twin.scenes.builder import UNDER_TABLE_GROUP, build_scene
-from twin.scenes.culling import (CULLED_GROUP, Occlusion, flat_geoms_below, occlusion,
-                                 unseen_geoms, view_solid)
+from twin.scenes.culling import (CULLED_GROUP, Occlusion, bounding_radius, flat_geoms_below,
+                                 occlusion, unseen_geoms, view_solid)
 from twin.scenes.render import SceneRenderer
 
 SIZE = (320, 180)
@@ -136,3 +137,33 @@ def test_the_flat_boxes_below_a_height(start_scene):
     assert not set(flat_geoms_below(m, d, top - 0.001)) & {board}
     pieces = [g for g in range(m.ngeom) if m.geom(g).name.endswith("_visual")]
     assert pieces and not below & set(pieces)
+
+
+def test_the_bounding_radius_follows_a_geom_resized_after_compiling():
+    def add_ball(spec: mujoco.MjSpec) -> None:
+        spec.worldbody.add_geom(name="ball", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                                size=[0.01, 0, 0], pos=[0.0, 0.45, 0.1])
+
+    scene = build_scene(extend=add_ball)
+    m = scene.model
+    ball = m.geom("ball").id
+    assert bounding_radius(m, ball) == pytest.approx(0.01)
+    m.geom_size[ball][0] = 0.2  # as the data generator sizes its distractors
+    assert bounding_radius(m, ball) == pytest.approx(0.2)
+    assert m.geom_rbound[ball] == pytest.approx(0.01)  # MuJoCo's stays the compiled size
+    assert bounding_radius(m, m.geom("floor").id) is None
+    box = m.geom("table").id
+    assert bounding_radius(m, box) == pytest.approx(np.linalg.norm(m.geom_size[box]))
+
+
+def test_the_segmentations_culling_ignores_shadows(start_scene):
+    m, d = start_scene.model, start_scene.data
+    renderer = _updated(start_scene, "ready")
+    try:
+        solid = view_solid(m, d, renderer.scene, *SIZE)
+        with_shadows = set(unseen_geoms(m, d, renderer.scene, solid))
+        without = set(unseen_geoms(m, d, renderer.scene, solid, shadows=False))
+    finally:
+        renderer.close()
+    assert with_shadows < without  # more can be left out where shadows do not matter
+    assert m.geom("board").id not in without

@@ -122,11 +122,12 @@ class FrameRenderer:
             geom_labels: Label (uint8) of each model geom; pixels of no geom (background) get 0.
             below: Geoms of label 0 that hide nothing labelled (e.g. the table and the board
                 under the pieces, :func:`twin.scenes.culling.flat_geoms_below`): left out of the
-                segmentation, whose fill they would dominate. What the view's culling left out
-                (the room below the table top, the geoms it cannot show) is left out too.
+                segmentation, whose fill they would dominate. What the view cannot show (the
+                room below the table top, the geoms outside the view: the arm links kept in
+                the colour image only for their shadows) is left out too.
         """
         self._gl.make_current()
-        culled = [] if self._culler is None else self._culler.unseen
+        culled = [] if self._culler is None else self._culler.outside  # no shadows here
         leave_out = sorted(set(culled) | set(below))
         room = self._culler is not None and self._culler.last_occlusion.under_table
         self._seg_opt.geomgroup[UNDER_TABLE_GROUP] = 0 if room else 1

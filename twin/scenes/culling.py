@@ -202,9 +202,9 @@ def view_solid(model: mujoco.MjModel, data: mujoco.MjData, scn: mujoco.MjvScene,
     return np.vstack([eye + rays, eye + t[:, None] * rays])
 
 
-def _shadow_hull(solid: np.ndarray, scn: mujoco.MjvScene) -> ConvexHull | None:
+def _shadow_hull(solid: np.ndarray, scn: mujoco.MjvScene, shadows: bool) -> ConvexHull | None:
     points = [solid]
-    for i in range(scn.nlight):
+    for i in range(scn.nlight if shadows else 0):
         light = scn.lights[i]
         if not light.castshadow:
             continue
@@ -219,8 +219,30 @@ def _shadow_hull(solid: np.ndarray, scn: mujoco.MjvScene) -> ConvexHull | None:
         return None
 
 
+def bounding_radius(model: mujoco.MjModel, geom: int) -> float | None:
+    """Radius of a sphere about a geom's frame that holds it, from its current size, or None.
+
+    Computed from ``geom_size`` for the primitives, since a caller may resize a geom after
+    compiling (the data generator's distractors) and ``geom_rbound`` keeps the compiled size;
+    a mesh keeps its compiled ``geom_rbound``. None for a plane (no bounding sphere).
+    """
+    kind = model.geom_type[geom]
+    size = model.geom_size[geom]
+    G = mujoco.mjtGeom
+    if kind == G.mjGEOM_SPHERE:
+        return float(size[0])
+    if kind == G.mjGEOM_CAPSULE:
+        return float(size[0] + size[1])
+    if kind == G.mjGEOM_CYLINDER:
+        return float(np.hypot(size[0], size[1]))
+    if kind in (G.mjGEOM_BOX, G.mjGEOM_ELLIPSOID):
+        return float(np.linalg.norm(size) if kind == G.mjGEOM_BOX else size.max())
+    radius = float(model.geom_rbound[geom])
+    return radius if kind != G.mjGEOM_PLANE and radius > 0.0 else None
+
+
 def unseen_geoms(model: mujoco.MjModel, data: mujoco.MjData, scn: mujoco.MjvScene,
-                 solid: np.ndarray) -> list[int]:
+                 solid: np.ndarray, *, shadows: bool = True) -> list[int]:
     """Return the model geoms of an updated scene that can neither show nor cast a shadow in view.
 
     Args:
@@ -228,8 +250,11 @@ def unseen_geoms(model: mujoco.MjModel, data: mujoco.MjData, scn: mujoco.MjvScen
         data: Its data (geom poses), as the scene was updated from.
         scn: The scene, updated for the view (its geoms and lights).
         solid: :func:`view_solid` of the view (the table top fills the image).
+        shadows: False: the geoms that cannot show, shadows aside (for a segmentation, which
+            has no lights).
     """
-    hull = _shadow_hull(solid, scn)
+    margin = SHADOW_MARGIN if shadows else 0.0
+    hull = _shadow_hull(solid, scn, shadows)
     if hull is None:
         return []
     normals, offsets = hull.equations[:, :3], hull.equations[:, 3]
@@ -239,11 +264,11 @@ def unseen_geoms(model: mujoco.MjModel, data: mujoco.MjData, scn: mujoco.MjvScen
         if g.objtype != mujoco.mjtObj.mjOBJ_GEOM or g.objid < 0:
             continue
         gid = g.objid
-        radius = model.geom_rbound[gid]
-        if model.geom_type[gid] == mujoco.mjtGeom.mjGEOM_PLANE or radius <= 0.0:
-            continue  # an infinite plane has no bounding sphere
+        radius = bounding_radius(model, gid)
+        if radius is None:
+            continue
         beyond = normals @ data.geom_xpos[gid] + offsets
-        if beyond.max() > radius + SHADOW_MARGIN:
+        if beyond.max() > radius + margin:
             unseen.append(int(gid))
     return unseen
 
@@ -293,6 +318,9 @@ class Culler:
         #: What the last update left out, and the geoms it left out beside the room.
         self.last_occlusion = Occlusion()
         self.unseen: list[int] = []
+        #: The geoms of the last update's view that cannot show in it, shadows aside (what a
+        #: segmentation of the view can leave out; empty when the room was drawn).
+        self.outside: list[int] = []
 
     @property
     def last_unseen(self) -> int:
@@ -305,7 +333,7 @@ class Culler:
         Returns the updated scene with the skybox flag set; :attr:`last_occlusion` and
         :attr:`unseen` say what was left out.
         """
-        self.unseen = []
+        self.unseen, self.outside = [], []
         if self._room_cullable and option.geomgroup[UNDER_TABLE_GROUP]:
             if option.geomgroup[CULLED_GROUP]:
                 raise ValueError(f"the option shows geom group {CULLED_GROUP}, which the culling "
@@ -320,6 +348,8 @@ class Culler:
             if hidden.under_table:
                 solid = view_solid(self.model, self.data, scn, width, height)
                 unseen = [] if solid is None else unseen_geoms(self.model, self.data, scn, solid)
+                self.outside = [] if solid is None else unseen_geoms(
+                    self.model, self.data, scn, solid, shadows=False)
                 if unseen:
                     scn = update_without(self.model, unseen, update, no_room)
                 self.last_occlusion, self.unseen = hidden, unseen
