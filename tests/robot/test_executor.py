@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from twin import config
+from twin.core import motion_config
 from twin.robot.errors import PhysicsBlowUpError
 from twin.robot.trajectory import Trajectory, joint_move
 
@@ -67,3 +68,24 @@ def test_the_gripper_closes_on_nothing_and_opens_again(runner) -> None:
     opened = ex.move_gripper(config.GRIPPER_OPEN_WIDTH)
     assert opened.settled
     assert opened.opening == pytest.approx(config.GRIPPER_OPEN_WIDTH / 2, abs=1e-3)
+
+
+def test_settling_waits_for_the_arm_to_be_at_rest_not_only_there(runner) -> None:
+    ex = runner.executor
+    goal = ex.arm_q()
+    assert ex.settle(goal) == 0.0  # at rest on it: no fixed wait
+    ex.data.qvel[ex.arm_dof[0]] = 0.05  # on the goal but moving
+    held = ex.settle(goal)
+    assert 0.0 < held < motion_config.SETTLE_TIMEOUT
+    assert abs(ex.data.qvel[ex.arm_dof]).max() < motion_config.SETTLE_SPEED
+
+
+def test_a_release_goes_on_once_the_fingers_are_clear(runner) -> None:
+    ex = runner.executor
+    closed = ex.move_gripper(0.0)
+    clear = closed.opening + motion_config.RELEASE_CLEARANCE
+    released = ex.move_gripper(config.GRIPPER_OPEN_WIDTH, until=clear)
+    assert released.settled and clear <= released.opening < clear + 0.001
+    full = ex.move_gripper(config.GRIPPER_OPEN_WIDTH)  # the fingers went on opening
+    assert full.opening == pytest.approx(config.GRIPPER_OPEN_WIDTH / 2, abs=1e-3)
+    assert released.duration < closed.duration

@@ -14,6 +14,7 @@ from twin.robot.trajectory import (
     joint_move,
     limit_ratios,
     path_move,
+    path_state,
 )
 
 EPS = 1e-6
@@ -91,3 +92,42 @@ def test_holds_and_empty_moves_stay_at_rest() -> None:
     dot = path_move(JointPath(np.array([0.0]), q[None]), JointLimits.panda(1.0), 0.002)
     assert dot.duration == 0.0
     assert limit_ratios(dot, JointLimits.panda(1.0))["jerk"] == 0.0
+
+
+def test_a_joint_move_from_and_to_a_moving_state() -> None:
+    limits = JointLimits.panda(1.0)
+    q0, q1 = np.zeros(7), np.full(7, 0.5)
+    v0, v1 = np.full(7, 0.3), np.full(7, 0.4)
+    traj = joint_move(q0, q1, limits, 0.002, v0=v0, v1=v1)
+    assert np.allclose(traj.qd[0], v0, atol=1e-9) and np.allclose(traj.qd[-1], v1)
+    assert np.allclose(traj.q[-1], q1)
+    assert max(limit_ratios(traj, limits).values()) <= 1.0 + EPS
+    # Arriving moving is faster than stopping there.
+    assert traj.duration < joint_move(q0, q1, limits, 0.002).duration
+    # Leaving backwards overshoots the start: refused by a joint range that ends at it.
+    back = -np.full(7, 1.0)
+    with pytest.raises(RuntimeError, match="joint range"):
+        joint_move(q0, q1, limits, 0.002, v0=back, bounds=(np.full(7, -0.01), np.full(7, 1.0)))
+    assert joint_move(q0, q1, limits, 0.002, v0=back, bounds=(np.full(7, -1.0), np.ones(7)))
+
+
+def test_a_path_entered_and_left_moving_keeps_the_limits() -> None:
+    s = np.linspace(0.0, 0.1, 26)
+    q = np.outer(s, np.linspace(1, 4, 7))
+    path = JointPath(s, q)
+    limits = JointLimits.panda(1.0)
+    rest = path_move(path, limits, 0.002)
+    spline = path.spline()
+    moving = path_move(path, limits, 0.002, start_speed=0.2, end_speed=0.15)
+    q0, v0, a0 = path_state(spline, 0.0, 0.2)
+    assert np.allclose(moving.q[0], q0) and np.allclose(moving.qd[0], v0)
+    assert np.allclose(moving.qdd[0], a0)
+    _, v1, _ = path_state(spline, path.length, 0.15)
+    assert np.allclose(moving.qd[-1], v1) and np.allclose(moving.q[-1], q[-1])
+    assert np.allclose(v0, spline(0.0, 1) * 0.2)
+    assert max(limit_ratios(moving, limits).values()) <= 1.0 + EPS
+    assert moving.duration < rest.duration
+    with pytest.raises(RuntimeError):  # far too fast to stop within 10 cm
+        path_move(path, limits, 0.002, start_speed=5.0)
+    with pytest.raises(RuntimeError):
+        path_move(JointPath(np.array([0.0]), q[:1]), limits, 0.002, start_speed=0.1)

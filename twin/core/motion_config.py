@@ -93,6 +93,10 @@ GRIPPER_SETTLE_SPEED = 0.002
 """m/s: the fingers count as stopped below this speed."""
 GRIPPER_TIMEOUT = 0.8
 """s: longest wait for the fingers to stop after a gripper command."""
+RELEASE_CLEARANCE = 0.003
+"""m, twin default: on a release the arm moves on once each finger has opened this far from the
+piece (the fingers go on opening meanwhile): waiting for them to stop at the full opening took
+some 0.1 s a release, with the piece already let go."""
 GRASP_GAP_TOLERANCE = 0.0015
 """m: a grasp fails when a finger stands this much closer than the piece's expected opening."""
 
@@ -109,10 +113,15 @@ NOMINAL_ARM_QPOS = (0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398)
 """rad: the Panda's classic hand-down "ready" posture, the IK posture and first seed."""
 POSTURE_COST = 1e-2
 """Weight of the posture task in the IK (keeps one elbow branch over the whole board)."""
-WAYPOINT_SETTLE = 0.02
-"""s: the arm rests at least this long at each waypoint (the real robot stops between segments)."""
+WAYPOINT_SETTLE = 0.0
+"""s, twin default: the shortest rest at a waypoint where the arm stops. 0: the arm goes on as
+soon as it is there and at rest (:data:`SETTLE_TOLERANCE`, :data:`SETTLE_SPEED`); with the
+servos' feed-forward it ends its trajectories within 1 mrad of them, slower than 0.006 rad/s,
+so a fixed rest (20 ms at each of some eight stops a move, before) only added time."""
 SETTLE_TOLERANCE = 0.002
 """rad: at a waypoint the arm waits until every joint is this close to it (TCP within ~1 mm)."""
+SETTLE_SPEED = 0.01
+"""rad/s: ... and until every joint is slower than this (at rest)."""
 SETTLE_TIMEOUT = 0.3
 """s: longest wait at a waypoint."""
 

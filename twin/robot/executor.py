@@ -157,15 +157,18 @@ class Executor:
 
     def settle(self, q_goal: np.ndarray, minimum: float = motion_config.WAYPOINT_SETTLE,
                tolerance: float = motion_config.SETTLE_TOLERANCE,
-               timeout: float = motion_config.SETTLE_TIMEOUT) -> float:
-        """Hold the arm's command until it is within ``tolerance`` (rad) of ``q_goal``.
+               timeout: float = motion_config.SETTLE_TIMEOUT,
+               speed: float = motion_config.SETTLE_SPEED) -> float:
+        """Hold the arm's command until it is within ``tolerance`` (rad) of ``q_goal``, at rest.
 
-        Holds at least ``minimum`` and at most ``timeout`` seconds; returns the time held.
+        At rest: every arm joint slower than ``speed`` (rad/s). Holds at least ``minimum`` and
+        at most ``timeout`` seconds; returns the time held.
         """
         start = self.time
         while self.time - start < timeout:
             if (self.time - start >= minimum - 1e-12
-                    and float(np.abs(self.arm_q() - q_goal).max()) < tolerance):
+                    and float(np.abs(self.arm_q() - q_goal).max()) < tolerance
+                    and float(np.abs(self.data.qvel[self.arm_dof]).max()) < speed):
                 break
             self.step()
         return self.time - start
@@ -175,11 +178,18 @@ class Executor:
         for _ in range(int(round(duration / self.dt))):
             self.step()
 
-    def move_gripper(self, gap: float, timeout: float = motion_config.GRIPPER_TIMEOUT) -> GripperState:
+    def move_gripper(self, gap: float, timeout: float = motion_config.GRIPPER_TIMEOUT,
+                     until: float | None = None) -> GripperState:
         """Command a gap and step until the fingers stop (or the timeout), arm held.
 
+        Args:
+            gap: The gap (m); 0 closes with the force limit.
+            timeout: Longest wait (s).
+            until: Stop waiting as soon as the fingers are open this far (mean finger joint
+                position, m), still opening (a release: the fingers are clear of the piece).
+
         Returns:
-            Where the fingers stopped.
+            Where the fingers stopped (or stood when ``until`` was reached; ``settled`` then).
         """
         self.set_gripper_gap(gap)
         start = self.time
@@ -187,6 +197,8 @@ class Executor:
         min_time = 0.03
         while self.time - start < timeout:
             self.step()
+            if until is not None and self.finger_opening() >= until:
+                return GripperState(self.finger_opening(), True, self.time - start)
             speed = float(np.abs(self.data.qvel[self.finger_dof]).max())
             still = still + self.dt if speed < motion_config.GRIPPER_SETTLE_SPEED else 0.0
             if still >= 0.02 and self.time - start >= min_time:

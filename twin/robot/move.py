@@ -31,6 +31,7 @@ from twin.core import grasp_geometry, movecode
 from twin.core.hop import require_legal
 from twin.core.plan import plan_move
 from twin.robot.arm_planner import PlannedChain, PlannedLine
+from twin.robot.blending import junction
 from twin.robot.collision_check import Collision
 from twin.kinematics.errors import UnreachablePoseError
 from twin.robot.errors import GraspFailedError, PhysicsBlowUpError
@@ -163,13 +164,15 @@ def parse_move(board: chess.Board, move: chess.Move | str) -> chess.Move:
 
 
 def collision_penalty(runner: MotionRunner, piece: str, piece_type: chess.PieceType,
-                      q_before: np.ndarray, overrides: dict[str, np.ndarray | None],
+                      before: PlannedChain | np.ndarray, overrides: dict[str, np.ndarray | None],
                       q_after: np.ndarray | None = None,
                       piece_final: np.ndarray | None = None) -> Callable[[PlannedChain], float]:
     """Return a function scoring a planned chain's collisions (total depth in m; 0: none).
 
-    It checks, kinematically, the transit from ``q_before`` to the chain's start, every line and
-    reconfiguration, and (for the move's last chain) the transit on to ``q_after``, with the
+    It checks, kinematically, the transit from ``before`` (the move's previous chain, or the
+    arm's configuration at rest) to the chain's start, as the runner will blend it
+    (:func:`twin.robot.blending.junction`), every line and reconfiguration, and (for the move's
+    last chain) the transit on to ``q_after``, with the
     fingers open or closed on the piece (which then hangs below the TCP) and the pieces where
     the move's earlier steps leave them (``overrides``; the chain's own piece at
     ``piece_final``, None for the capture box, for the transit after it).
@@ -181,7 +184,7 @@ def collision_penalty(runner: MotionRunner, piece: str, piece_type: chess.PieceT
     checker = runner.checker
 
     def penalty(planned: PlannedChain) -> float:
-        transit = joint_move(q_before, planned.q_start, runner.limits, dt)
+        transit = junction(before, planned, runner.limits, dt, runner.bounds).transit
         found = checker.check("transit", transit.q, open_q, ignore_pieces=(piece,), stride=4,
                               overrides=overrides)
         holding = False
@@ -199,7 +202,7 @@ def collision_penalty(runner: MotionRunner, piece: str, piece_type: chess.PieceT
                 held_offset=offset if holding else None, ignore_pieces=(piece,),
                 overrides=overrides, stride=2)
         if q_after is not None:
-            leave = joint_move(planned.q_end, q_after, runner.limits, dt)
+            leave = junction(planned, q_after, runner.limits, dt, runner.bounds).transit
             found += checker.check("home", leave.q, open_q, stride=4,
                                    overrides={**overrides, piece: piece_final})
         return sum(c.depth for c in found)
@@ -229,6 +232,7 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
     book = registry.copy()
     planned: list[tuple[PlannedChain, str]] = []
     q = runner.executor.arm_q()
+    before: PlannedChain | np.ndarray = q
     overrides: dict[str, np.ndarray | None] = {}
     steps = plan_move(board, move)
     for index, step in enumerate(steps):
@@ -238,7 +242,7 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
                            captured_index=len(book.captured), offset=offset)
         final = None if step.target is None else square_centre_world(step.target, pose)
         last = index == len(steps) - 1
-        penalty = collision_penalty(runner, name, step.piece.piece_type, q, dict(overrides),
+        penalty = collision_penalty(runner, name, step.piece.piece_type, before, dict(overrides),
                                     q_after=runner.home if last else None, piece_final=final)
         try:
             result = runner.planner.plan(chain, q, penalty)
@@ -251,6 +255,7 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
         book.apply(step, name)
         overrides[name] = final
         q = result.q_end
+        before = result
     return planned
 
 
@@ -294,13 +299,14 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
     start = runner.time
     wall = wallclock.perf_counter()
     try:
-        for chain, executed_as in planned:
+        for index, (chain, executed_as) in enumerate(planned):
+            then = planned[index + 1][0] if index + 1 < len(planned) else runner.home
             step_report = StepReport(str(chain.chain.step), executed_as, chain.chain.piece_name,
                                      reconfigurations=chain.reconfigurations)
             report.steps.append(step_report)
             handled.add(chain.chain.piece_name)
             try:
-                result = runner.run_chain(chain)
+                result = runner.run_chain(chain, then)
             except GraspFailedError as exc:
                 step_report.grasp = exc.outcome
                 raise

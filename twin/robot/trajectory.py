@@ -1,15 +1,19 @@
 """Time-parameterised joint trajectories with ruckig, under the Panda's limits times a speed scale.
 
-Two kinds, both starting and ending at rest (the robot stops at every waypoint):
+Two kinds, each starting and ending at rest unless asked otherwise (the robot stops at every
+waypoint where it acts; a joint-space transit may flow into the line after it, and a line into
+the transit after it, without stopping: see :mod:`twin.robot.blending`):
 
 * :func:`joint_move`: a point-to-point move in joint space, time-optimal and synchronised over
-  the seven joints (ruckig, velocity, acceleration and jerk limits per joint).
+  the seven joints (ruckig, velocity, acceleration and jerk limits per joint), from and to a
+  given velocity and acceleration (default: rest).
 * :func:`path_move`: a move along a geometric joint path (IK samples of a Cartesian line),
   parameterised by the TCP's arc length ``s``. A cubic spline ``q(s)`` runs through the samples;
   ruckig plans ``s(t)`` in one degree of freedom, piece by piece along the path, with limits of
   ``s`` derived from the joint limits through the path's derivatives (velocity ``|dq/ds| ds/dt``,
   and likewise for acceleration and jerk with their curvature terms) and the Cartesian speed
   limit; the sampled joint trajectory is checked and slowed down until it keeps every limit.
+  It may enter and leave the path at a given path speed (default: at rest).
 
 Trajectories are sampled at the physics timestep; :func:`limit_ratios` measures how much of each
 limit a sampled trajectory uses.
@@ -70,7 +74,7 @@ class JointLimits:
 
 @dataclass
 class Trajectory:
-    """A joint trajectory sampled every ``dt`` seconds, from rest to rest.
+    """A joint trajectory sampled every ``dt`` seconds (usually from rest to rest).
 
     Attributes:
         dt: Sampling period (s).
@@ -97,14 +101,20 @@ class Trajectory:
         return cls(dt, q, np.zeros_like(q), np.zeros_like(q))
 
 
-def _rest_input(dofs: int, start: np.ndarray, goal: np.ndarray) -> ruckig.InputParameter:
+def _floats(values: np.ndarray | None, dofs: int) -> list[float]:
+    return [0.0] * dofs if values is None else [float(v) for v in values]
+
+
+def _input(dofs: int, start: np.ndarray, goal: np.ndarray, v0: np.ndarray | None = None,
+           a0: np.ndarray | None = None, v1: np.ndarray | None = None,
+           a1: np.ndarray | None = None) -> ruckig.InputParameter:
     inp = ruckig.InputParameter(dofs)
     inp.current_position = list(map(float, start))
-    inp.current_velocity = [0.0] * dofs
-    inp.current_acceleration = [0.0] * dofs
+    inp.current_velocity = _floats(v0, dofs)
+    inp.current_acceleration = _floats(a0, dofs)
     inp.target_position = list(map(float, goal))
-    inp.target_velocity = [0.0] * dofs
-    inp.target_acceleration = [0.0] * dofs
+    inp.target_velocity = _floats(v1, dofs)
+    inp.target_acceleration = _floats(a1, dofs)
     return inp
 
 
@@ -127,25 +137,40 @@ def _sample(traj: ruckig.Trajectory, dt: float) -> tuple[np.ndarray, np.ndarray,
     return pos, vel, acc
 
 
-def joint_move(q0: np.ndarray, q1: np.ndarray, limits: JointLimits, dt: float) -> Trajectory:
-    """Return the time-optimal, synchronised rest-to-rest move between two configurations.
+def joint_move(q0: np.ndarray, q1: np.ndarray, limits: JointLimits, dt: float, *,
+               v0: np.ndarray | None = None, a0: np.ndarray | None = None,
+               v1: np.ndarray | None = None, a1: np.ndarray | None = None,
+               bounds: tuple[np.ndarray, np.ndarray] | None = None) -> Trajectory:
+    """Return the time-optimal, synchronised move between two configurations.
 
     Args:
         q0: Start joint angles, shape (7,).
         q1: Goal joint angles, shape (7,).
         limits: Joint limits.
         dt: Sampling period (s).
+        v0, a0: Joint velocities and accelerations at the start (default: rest).
+        v1, a1: Joint velocities and accelerations at the goal (default: rest).
+        bounds: (lower, upper) joint angles the move must stay within; a move from or to a
+            moving state can overshoot its ends (a rest-to-rest move cannot).
+
+    Raises:
+        RuntimeError: If ruckig finds no move, or the move leaves ``bounds``.
     """
     q0 = np.asarray(q0, dtype=float)
     q1 = np.asarray(q1, dtype=float)
-    if np.allclose(q0, q1, atol=1e-9):
+    moving = any(x is not None and np.any(x) for x in (v0, a0, v1, a1))
+    if not moving and np.allclose(q0, q1, atol=1e-9):
         return Trajectory.hold(q1, 0.0, dt)
-    inp = _rest_input(len(q0), q0, q1)
+    inp = _input(len(q0), q0, q1, v0, a0, v1, a1)
     inp.max_velocity = list(limits.velocity)
     inp.max_acceleration = list(limits.acceleration)
     inp.max_jerk = list(limits.jerk)
     q, qd, qdd = _sample(_calculate(inp), dt)
-    q[-1], qd[-1], qdd[-1] = q1, 0.0, 0.0
+    if bounds is not None and (np.any(q < bounds[0]) or np.any(q > bounds[1])):
+        raise RuntimeError("the joint move leaves the joint range")
+    q[-1] = q1
+    qd[-1] = 0.0 if v1 is None else v1
+    qdd[-1] = 0.0 if a1 is None else a1
     return Trajectory(dt, q, qd, qdd)
 
 
@@ -203,10 +228,16 @@ def _piece_limits(d1: np.ndarray, d2: np.ndarray, d3: np.ndarray, limits: JointL
     return v, max(a, 1e-6), max(j, 1e-6)
 
 
-def _junction_speeds(bounds: np.ndarray, lims: list[tuple[float, float, float]]) -> np.ndarray:
-    """Return path speeds at the pieces' junctions (0 at both ends), reachable piece by piece."""
+def _junction_speeds(bounds: np.ndarray, lims: list[tuple[float, float, float]],
+                     start_speed: float = 0.0, end_speed: float = 0.0) -> np.ndarray:
+    """Return path speeds at the pieces' junctions, reachable piece by piece.
+
+    Raises:
+        RuntimeError: If the path cannot be entered or left at the given end speeds.
+    """
     n = len(lims)
     w = np.zeros(n + 1)
+    w[0], w[n] = start_speed, end_speed
     for k in range(1, n):
         w[k] = min(lims[k - 1][0], lims[k][0])
     lengths = np.diff(bounds)
@@ -214,17 +245,20 @@ def _junction_speeds(bounds: np.ndarray, lims: list[tuple[float, float, float]])
         w[k] = min(w[k], np.sqrt(w[k - 1] ** 2 + lims[k - 1][1] * lengths[k - 1]))
     for k in range(n - 1, -1, -1):  # backward: can still brake to the next junction
         w[k] = min(w[k], np.sqrt(w[k + 1] ** 2 + lims[k][1] * lengths[k]))
+    if w[0] < start_speed - 1e-12 or w[n] < end_speed - 1e-12:
+        raise RuntimeError("the path cannot be entered or left at that speed")
     return w
 
 
 def _timed_pieces(spline: CubicSpline, length: float, limits: JointLimits,
-                  speed_fraction: float | None, pieces: int) -> list[tuple[float, ruckig.Trajectory]]:
+                  speed_fraction: float | None, pieces: int, start_speed: float = 0.0,
+                  end_speed: float = 0.0) -> list[tuple[float, ruckig.Trajectory]]:
     bounds = np.linspace(0.0, length, pieces + 1)
     lims = []
     for k in range(pieces):
         stretch = np.linspace(bounds[k], bounds[k + 1], 40)
         lims.append(_piece_limits(*_derivative_maxima(spline, stretch), limits, speed_fraction))
-    w = _junction_speeds(bounds, lims)
+    w = _junction_speeds(bounds, lims, start_speed, end_speed)
     for _ in range(6):
         timed = []
         ok = True
@@ -249,8 +283,9 @@ def _timed_pieces(spline: CubicSpline, length: float, limits: JointLimits,
 
 
 def path_move(path: JointPath, limits: JointLimits, dt: float,
-              max_shrinks: int = 8, pieces: int = PATH_PIECES) -> Trajectory:
-    """Return a rest-to-rest trajectory along a joint path within the joint limits.
+              max_shrinks: int = 8, pieces: int = PATH_PIECES, *, start_speed: float = 0.0,
+              end_speed: float = 0.0) -> Trajectory:
+    """Return a trajectory along a joint path within the joint limits (rest to rest by default).
 
     Two timings are tried and the faster kept: the whole path as one stretch, and the path cut
     into ``pieces`` stretches, each timed by ruckig with the limits of its own stretch, from and
@@ -264,17 +299,24 @@ def path_move(path: JointPath, limits: JointLimits, dt: float,
         max_shrinks: How often the path speed may be lowered when the sampled trajectory still
             exceeds a limit.
         pieces: Number of stretches of the second timing.
+        start_speed: Path speed (m/s of the TCP) at the start: the trajectory starts with the
+            joint velocities ``q'(0) start_speed`` and accelerations ``q''(0) start_speed^2``
+            (the path acceleration is 0 there), as :func:`path_state` gives them.
+        end_speed: Path speed at the end (likewise).
 
     Raises:
-        RuntimeError: If no trajectory within the limits is found.
+        RuntimeError: If no trajectory within the limits is found (or the path cannot be
+            entered or left at the given speeds).
     """
     if len(path.s) < 2 or path.length <= 0.0:
+        if start_speed or end_speed:
+            raise RuntimeError("a path without length cannot be entered or left moving")
         return Trajectory.hold(path.q[-1], 0.0, dt)
     best: Trajectory | None = None
     error: RuntimeError | None = None
     for n, fraction in ((1, None), (1, 0.8), (pieces, 0.8)):
         try:
-            traj = _path_move(path, limits, dt, max_shrinks, n, fraction)
+            traj = _path_move(path, limits, dt, max_shrinks, n, fraction, start_speed, end_speed)
         except RuntimeError as exc:
             error = exc
             continue
@@ -286,7 +328,8 @@ def path_move(path: JointPath, limits: JointLimits, dt: float,
 
 
 def _path_move(path: JointPath, limits: JointLimits, dt: float, max_shrinks: int, pieces: int,
-               fraction: float | None) -> Trajectory:
+               fraction: float | None, start_speed: float = 0.0,
+               end_speed: float = 0.0) -> Trajectory:
     """Time a path cut into ``pieces`` stretches (see :func:`path_move`).
 
     With ``fraction`` None the curvature terms are left out of the limits and all three limits
@@ -303,9 +346,11 @@ def _path_move(path: JointPath, limits: JointLimits, dt: float, max_shrinks: int
         if fraction is None:
             scaled = JointLimits(limits.velocity * scale, limits.acceleration * scale,
                                  limits.jerk * scale, limits.cartesian_speed * scale)
-            timed = _timed_pieces(spline, path.length, scaled, None, pieces)
+            timed = _timed_pieces(spline, path.length, scaled, None, pieces, start_speed,
+                                  end_speed)
         else:
-            timed = _timed_pieces(spline, path.length, limits, fraction, pieces)
+            timed = _timed_pieces(spline, path.length, limits, fraction, pieces, start_speed,
+                                  end_speed)
         durations = np.array([t.duration for _, t in timed])
         starts = np.concatenate([[0.0], np.cumsum(durations)])
         total = float(starts[-1])
@@ -320,16 +365,34 @@ def _path_move(path: JointPath, limits: JointLimits, dt: float, max_shrinks: int
         d1, d2 = spline(s, 1), spline(s, 2)
         qd = d1 * sd[:, None]
         qdd = d2 * (sd ** 2)[:, None] + d1 * sdd[:, None]
-        q[-1], qd[-1], qdd[-1] = path.q[-1], 0.0, 0.0
+        q[0], qd[0], qdd[0] = path_state(spline, 0.0, start_speed, path.q[0])
+        q[-1], qd[-1], qdd[-1] = path_state(spline, path.length, end_speed, path.q[-1])
         traj = Trajectory(dt, q, qd, qdd)
         worst = max(limit_ratios(traj, limits).values())
         if worst <= 1.0:
             return traj
         if fraction is None:
-            scale *= 0.9 / worst
+            scale *= 0.98 / worst
         else:
-            fraction *= 0.8
+            fraction *= 0.9
     raise RuntimeError(f"no trajectory along the path within the limits (uses {worst:.2f} of them)")
+
+
+def path_state(spline: CubicSpline, s: float, speed: float,
+               q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return joint (angles, velocities, accelerations) moving along a path at arc length ``s``.
+
+    The path speed is ``speed`` and the path acceleration 0 (as where :func:`path_move` enters
+    or leaves a path): velocities ``q'(s) speed``, accelerations ``q''(s) speed^2``.
+
+    Args:
+        spline: The path's spline (:meth:`JointPath.spline`).
+        s: Arc length (m).
+        speed: Path speed (m/s).
+        q: The joint angles there, if known exactly (default: the spline's).
+    """
+    angles = np.asarray(spline(s), dtype=float) if q is None else np.asarray(q, dtype=float)
+    return (angles.copy(), np.asarray(spline(s, 1)) * speed, np.asarray(spline(s, 2)) * speed ** 2)
 
 
 def limit_ratios(traj: Trajectory, limits: JointLimits) -> dict[str, float]:
