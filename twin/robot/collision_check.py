@@ -122,11 +122,15 @@ class CollisionChecker:
             elif held_piece:
                 mujoco.mj_kinematics(m, d)
                 d.qpos[held_adr:held_adr + 3] = d.site_xpos[self.tcp_site] + held_offset
-            mujoco.mj_fwdPosition(m, d)
+            mujoco.mj_kinematics(m, d)  # poses only: the contacts need nothing else
+            mujoco.mj_collision(m, d)
             fraction = k / max(len(arm_path) - 1, 1)
-            for c in d.contact[: d.ncon]:
-                if c.dist > -PENETRATION_TOLERANCE:
-                    continue
+            if d.ncon == 0:
+                continue
+            contacts = d.contact
+            deep = np.flatnonzero(contacts.dist[: d.ncon] <= -PENETRATION_TOLERANCE)
+            for index in deep:
+                c = contacts[int(index)]
                 b1, b2 = m.geom_bodyid[c.geom1], m.geom_bodyid[c.geom2]
                 r1, r2 = self.robot_body[b1], self.robot_body[b2]
                 h1, h2 = b1 == held_body, b2 == held_body
