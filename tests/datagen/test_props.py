@@ -35,3 +35,14 @@ def test_add_props_compiles_with_every_look_and_slot():
     for slot in range(len(DISTRACTOR_KINDS)):
         body = model.body(props.distractor_name(slot))
         assert np.allclose(body.pos, props.distractor_parking(slot))
+
+
+def test_the_table_top_is_drawn_after_the_board_pieces_and_arm(pool_scene):
+    m = pool_scene.model
+    table = m.geom("table").id
+    later = [m.geom("board").id] + [g for g in range(m.ngeom)
+                                    if m.geom(g).name.endswith("_visual")]
+    assert all(table > g for g in later)
+    body = m.geom_bodyid[table]
+    assert m.body(body).name == props.TABLE_BODY and m.body_weldid[body] == 0  # fixed in place
+    np.testing.assert_allclose(pool_scene.data.geom_xpos[table][2] + m.geom_size[table][2], 0.0)

@@ -132,3 +132,15 @@ def test_the_plan_is_told_before_any_rendering(tmp_path, monkeypatch):
                        f"process, into {tmp_path / 'plan'}")
     assert "on 2 worker processes" in run.plan_text(tmp_path, SMALL, 8)
     assert not read_manifest(tmp_path / "plan").complete
+
+
+def test_llvmpipe_threads_share_the_cores_unless_the_user_sets_them(monkeypatch):
+    from twin.datagen.run import llvmpipe_threads
+
+    monkeypatch.delenv("LP_NUM_THREADS", raising=False)
+    monkeypatch.setattr("os.cpu_count", lambda: 8)
+    assert llvmpipe_threads(2) == 4 and llvmpipe_threads(16) == 1
+    monkeypatch.setenv("LP_NUM_THREADS", "0")
+    assert llvmpipe_threads(2) == 0
+    monkeypatch.setenv("LP_NUM_THREADS", "junk")
+    assert llvmpipe_threads(2) == 4

@@ -110,10 +110,35 @@ def _add_distractors(spec: mujoco.MjSpec) -> None:
 
 
 def add_props(spec: mujoco.MjSpec) -> None:
-    """Add the generator's looks, wall and distractor slots to a scene spec."""
+    """Add the generator's looks, wall and distractor slots to a scene spec, and draw the table
+    top last."""
     _add_looks(spec)
     _add_wall(spec)
     _add_distractors(spec)
+    _draw_table_last(spec)
+
+
+#: The body that carries the table top in the generator's scene (see :func:`_draw_table_last`).
+TABLE_BODY = "dg_table"
+
+
+def _draw_table_last(spec: mujoco.MjSpec) -> None:
+    """Move the table top into a fixed body after all others, so that it is drawn last.
+
+    MuJoCo draws geoms in model order, world geoms first, and culls nothing; drawn first, the
+    table top is shaded over the whole image and then covered again by the board, the pieces and
+    the arm. Drawn last, the depth test rejects its fragments wherever they stand in front of it
+    (about half the image): the same pixels for less fill in every lit pass. The generator never
+    steps physics, so the body order changes nothing else.
+    """
+    old = spec.geom("table")
+    if old is None:  # a spec without the room
+        return
+    values = dict(type=old.type, size=list(old.size), pos=list(old.pos), quat=list(old.quat),
+                  material=old.material, rgba=list(old.rgba), group=old.group,
+                  contype=old.contype, conaffinity=old.conaffinity, friction=list(old.friction))
+    spec.delete(old)
+    spec.worldbody.add_body(name=TABLE_BODY).add_geom(name="table", **values)
 
 
 #: Geom group of an active distractor (drawn like the pieces).

@@ -243,6 +243,15 @@ def _run_workers(folder: Path, manifest: Manifest, todo: list[int], workers: int
     return done
 
 
+def llvmpipe_threads(workers: int) -> int:
+    """Rasterizer threads of Mesa's llvmpipe per worker: ``LP_NUM_THREADS`` when the user set
+    it (0: rasterize in the worker's own thread), else the cores shared out among the workers."""
+    value = os.environ.get("LP_NUM_THREADS", "")
+    if value.strip().isdigit():
+        return int(value)
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
 def machine_info() -> dict:
     """Return the machine and renderer facts recorded with a run."""
     info = {"platform": platform.platform(), "python": platform.python_version(),
@@ -320,7 +329,7 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
         elif workers == 0:
             done = _run_in_process(folder, manifest, todo, bar, on_done)
         else:
-            lp_threads = max(1, (os.cpu_count() or 1) // workers)
+            lp_threads = llvmpipe_threads(workers)
             done = _run_workers(folder, manifest, todo, workers, bar, lp_threads, on_done)
     seconds = time.perf_counter() - t0
     report = RunReport(folder, sum(d["samples"] for d in done), len(done), total, seconds,
