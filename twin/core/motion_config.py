@@ -94,9 +94,10 @@ GRIPPER_SETTLE_SPEED = 0.002
 GRIPPER_TIMEOUT = 0.8
 """s: longest wait for the fingers to stop after a gripper command."""
 RELEASE_CLEARANCE = 0.003
-"""m, twin default: on a release the arm moves on once each finger has opened this far from the
-piece (the fingers go on opening meanwhile): waiting for them to stop at the full opening took
-some 0.1 s a release, with the piece already let go."""
+"""m, twin default: where a piece is set down, the lift starts once each finger has opened
+this far from it (the fingers go on opening meanwhile): waiting for them to stop at the full
+opening took some 0.1 s a release, the piece long let go. A piece dropped into the capture box
+falls between the fingers: there they open fully first."""
 GRASP_GAP_TOLERANCE = 0.0015
 """m: a grasp fails when a finger stands this much closer than the piece's expected opening."""
 

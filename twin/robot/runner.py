@@ -189,7 +189,7 @@ class MotionRunner:
                                      self.executor.dt, v0=transit.qd[0], a0=transit.qdd[0])
         self._run(transit, "transit", holding=None, ignore=(), collisions=result.collisions)
         holding: str | None = None
-        for item in planned.items:
+        for index, item in enumerate(planned.items):
             if isinstance(item, Grip):
                 if item.action == "close":
                     state = self.executor.move_gripper(0.0)
@@ -206,8 +206,13 @@ class MotionRunner:
                         raise GraspFailedError(GraspOutcome(
                             name, False, self.executor.finger_opening(), 0.0, 0.0, False, False,
                             "the piece slipped out of the fingers on the way"))
+                    # A piece set down: the lift goes straight up once the fingers are clear of
+                    # it. A piece dropped (into the capture box) falls between the fingers: they
+                    # open fully before the arm moves on.
+                    set_down = index + 1 < len(planned.items)
                     clear = self.executor.finger_opening() + motion_config.RELEASE_CLEARANCE
-                    self.executor.move_gripper(self.open_gap, until=min(clear, self.open_gap / 2))
+                    self.executor.move_gripper(
+                        self.open_gap, until=min(clear, self.open_gap / 2) if set_down else None)
                     holding = None
             elif isinstance(item, PlannedLine):
                 if item is first and entry_speed > 0.0:
