@@ -86,3 +86,36 @@ def test_a_penalty_picks_the_first_plan_without_collisions(planner, hop_chain, p
     assert [line.label for line in chosen_lines] == ["approach", *[x.label for x in first_lines],
                                                       "retreat"]
     assert all(isinstance(line, Line) for line in chosen_lines)
+
+
+def test_the_planner_remembers_its_solves_with_the_same_results(hop_chain) -> None:
+    from twin.kinematics.errors import UnreachablePoseError
+    from twin.robot.arm_planner import ArmPlanner
+
+    planner = ArmPlanner()
+    first = planner.plan(hop_chain, HOME)
+    solved = len(planner.memo.results)
+    assert solved > 0
+    calls = []
+    solve = planner.ik.solve
+    planner.ik.solve = lambda *a, **k: calls.append(a) or solve(*a, **k)
+    again = planner.plan(hop_chain, HOME)
+    assert calls == [] and planner.memo.hits > 0  # nothing solved a second time
+    assert len(again.items) == len(first.items)
+    for a, b in zip(first.items, again.items):
+        if isinstance(a, PlannedLine):
+            assert np.array_equal(a.path.q, b.path.q) and a.yaw == b.yaw
+    # A failure is remembered too, and raised again.
+    far = np.array([0.0, 2.0, 0.1])
+    with pytest.raises(UnreachablePoseError):
+        planner.solve_line(far, far + 0.01, 0.0, HOME)
+    count = len(calls)
+    with pytest.raises(UnreachablePoseError):
+        planner.solve_line(far, far + 0.01, 0.0, HOME)
+    assert len(calls) == count
+    # A different input is solved anew.
+    planner.plan(hop_chain, HOME + 0.01)
+    assert len(calls) > count
+    planner.memo.size = 1  # bounded: full, it starts over
+    assert planner.memo.get(("new",), lambda: 1) == 1
+    assert list(planner.memo.results) == [("new",)]

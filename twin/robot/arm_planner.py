@@ -19,6 +19,12 @@ the first without collisions, trying each plan also with approach and retreat li
 (:data:`CLEARANCE_RISES`) or away from the robot (:data:`CLEARANCE_REACHES`), that keep the
 joint-space transits to and from it above the other pieces and away from the joint limits, and
 otherwise the least bad of the first :data:`MAX_CANDIDATES`.
+
+The IK is deterministic, so the planner remembers what it solved (:class:`_Memo`): a start
+candidate by its point, yaw and seed, a line by its ends, yaw and start configuration, failures
+included. A chain split in the air solves its first part's starts again, a slide carried as a hop
+its start, and a game comes back to the same squares from the same start pose: those solves are
+looked up instead of repeated, with the very same results.
 """
 
 from __future__ import annotations
@@ -65,6 +71,39 @@ CLEARANCE_RISES = (0.10, 0.06, 0.03)
 CLEARANCE_REACHES = (0.12, 0.08, 0.04)
 #: Smallest joint-limit margin (rad) of a chain's start configuration.
 START_MARGIN = 0.005
+#: Most solves the planner remembers (each a few hundred bytes; a game needs some thousands).
+MEMO_SIZE = 50_000
+
+
+class _Memo:
+    """Results of deterministic solves by their exact inputs, failures included (bounded)."""
+
+    def __init__(self, size: int = MEMO_SIZE) -> None:
+        self.size = size
+        self.results: dict[tuple, object] = {}
+        self.hits = 0
+
+    @staticmethod
+    def key(*parts: object) -> tuple:
+        return tuple(np.asarray(p, dtype=float).tobytes() if isinstance(p, np.ndarray) else p
+                     for p in parts)
+
+    def get(self, key: tuple, solve):
+        """Return the remembered result for ``key``, or ``solve()``'s (raising its error)."""
+        if key in self.results:
+            self.hits += 1
+            result = self.results[key]
+        else:
+            try:
+                result = solve()
+            except UnreachablePoseError as exc:
+                result = exc
+            if len(self.results) >= self.size:
+                self.results.clear()
+            self.results[key] = result
+        if isinstance(result, UnreachablePoseError):
+            raise result
+        return result
 
 
 @dataclass(frozen=True)
@@ -141,6 +180,7 @@ class ArmPlanner:
                  seeds: tuple[tuple[float, ...], ...] = SEEDS, board_yaw: float = 0.0,
                  hand_yaws: tuple[float, ...] = YAWS) -> None:
         self.ik = ik or HandIK()
+        self.memo = _Memo()
         self.seeds = tuple(np.asarray(s, dtype=float) for s in seeds)
         self.hand_yaws = tuple(hand_yaws)
         self.set_board_yaw(board_yaw)
@@ -155,13 +195,14 @@ class ArmPlanner:
         yaws = self.yaws if yaws is None else yaws
         found: list[tuple[float, np.ndarray, float]] = []
         seeds = list(self.seeds) if q_current is None else [np.asarray(q_current)] + list(self.seeds)
+        point = np.asarray(point, dtype=float)
         for seed in seeds:
             for yaw in yaws:
                 try:
-                    q = self.ik.solve(point, yaw, seed, max_iterations=120)
+                    q = self._start(point, yaw, seed)
                 except UnreachablePoseError:
                     continue
-                if limit_margin(self.ik, q) < START_MARGIN or self.ik.self_collision(q):
+                if q is None:
                     continue
                 if any(np.abs(q - other).max() < 0.05 and yaw == y for _, other, y in found):
                     continue
@@ -169,6 +210,23 @@ class ArmPlanner:
                 found.append((float(np.abs(q - ref).sum()), q, yaw))
         found.sort(key=lambda f: f[0])
         return [(q, yaw) for _, q, yaw in found]
+
+    def _start(self, point: np.ndarray, yaw: float, seed: np.ndarray) -> np.ndarray | None:
+        """Return the IK of a start point from a seed (None: too near a limit or colliding)."""
+        def solve() -> np.ndarray | None:
+            q = self.ik.solve(point, yaw, seed, max_iterations=120)
+            if limit_margin(self.ik, q) < START_MARGIN or self.ik.self_collision(q):
+                return None
+            return q
+
+        return self.memo.get(self.memo.key("start", point, float(yaw), seed), solve)
+
+    def solve_line(self, start: np.ndarray, end: np.ndarray, yaw: float,
+                   q_start: np.ndarray) -> JointPath:
+        """Return :func:`twin.robot.cartesian.solve_line` of a line, remembered."""
+        start, end, q_start = (np.asarray(a, dtype=float) for a in (start, end, q_start))
+        return self.memo.get(self.memo.key("line", start, end, float(yaw), q_start),
+                             lambda: solve_line(self.ik, start, end, yaw, q_start))
 
     def _follow(self, items: tuple[Item, ...], q0: np.ndarray, yaw: float,
                 anchor_end: bool = False) -> list[PlannedItem]:
@@ -182,7 +240,7 @@ class ArmPlanner:
         if anchor_end:
             first = items[0]
             assert isinstance(first, Line)
-            back = solve_line(self.ik, first.end, first.start, yaw, q0)
+            back = self.solve_line(first.end, first.start, yaw, q0)
             path = JointPath(back.length - back.s[::-1], back.q[::-1].copy())
             planned.append(PlannedLine(first, path, yaw))
             items = items[1:]
@@ -196,7 +254,7 @@ class ArmPlanner:
                 path = JointPath(previous.path.length - previous.path.s[::-1],
                                  previous.path.q[::-1].copy())
             else:
-                path = solve_line(self.ik, item.start, item.end, yaw, q)
+                path = self.solve_line(item.start, item.end, yaw, q)
             planned.append(PlannedLine(item, path, yaw))
             q = path.q[-1]
         return planned
@@ -224,7 +282,7 @@ class ArmPlanner:
         for offset in offsets:
             away = point + offset
             try:
-                out = solve_line(self.ik, point, away, yaw, q)
+                out = self.solve_line(point, away, yaw, q)
             except UnreachablePoseError:
                 continue
             if label == "retreat":
