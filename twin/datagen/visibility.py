@@ -178,12 +178,12 @@ class VisibilityEstimator:
         inside = mask[cy0 - y0:cy1 - y0, cx0 - x0:cx1 - x0].view(bool)
         roi = labels[cy0:cy1, cx0:cx1]
         hidden = int(np.count_nonzero(nearer[roi] & inside)) + area - int(np.count_nonzero(inside))
-        ys, xs = np.nonzero(roi == label)
-        if len(xs) == 0:
+        own = (roi == label).view(np.uint8)
+        visible = cv2.countNonZero(own)
+        if visible == 0:
             return 0, hidden, np.zeros(4, np.int32)
-        box = np.array([xs.min() + cx0, ys.min() + cy0, xs.max() - xs.min() + 1,
-                        ys.max() - ys.min() + 1], np.int32)
-        return len(xs), hidden, box
+        x, y, w, h = cv2.boundingRect(own)  # the extent of the piece's own pixels
+        return visible, hidden, np.array([x + cx0, y + cy0, w, h], np.int32)
 
 
 def exact_unoccluded_px(renderer, scene, placements: list[Placement], geom_labels: np.ndarray,

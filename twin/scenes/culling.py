@@ -219,58 +219,61 @@ def _shadow_hull(solid: np.ndarray, scn: mujoco.MjvScene, shadows: bool) -> Conv
         return None
 
 
-def bounding_radius(model: mujoco.MjModel, geom: int) -> float | None:
-    """Radius of a sphere about a geom's frame that holds it, from its current size, or None.
+def bounding_radii(model: mujoco.MjModel) -> np.ndarray:
+    """Radius (m) of a sphere about each geom's frame that holds it, from its current size.
 
     Computed from ``geom_size`` for the primitives, since a caller may resize a geom after
     compiling (the data generator's distractors) and ``geom_rbound`` keeps the compiled size;
-    a mesh keeps its compiled ``geom_rbound``. None for a plane (no bounding sphere).
+    a mesh keeps its compiled ``geom_rbound``. NaN for a plane (no bounding sphere).
     """
-    kind = model.geom_type[geom]
-    size = model.geom_size[geom]
     G = mujoco.mjtGeom
-    if kind == G.mjGEOM_SPHERE:
-        return float(size[0])
-    if kind == G.mjGEOM_CAPSULE:
-        return float(size[0] + size[1])
-    if kind == G.mjGEOM_CYLINDER:
-        return float(np.hypot(size[0], size[1]))
-    if kind in (G.mjGEOM_BOX, G.mjGEOM_ELLIPSOID):
-        return float(np.linalg.norm(size) if kind == G.mjGEOM_BOX else size.max())
-    radius = float(model.geom_rbound[geom])
-    return radius if kind != G.mjGEOM_PLANE and radius > 0.0 else None
+    kind, size = model.geom_type, model.geom_size
+    radius = model.geom_rbound.astype(float)
+    radius[kind == G.mjGEOM_SPHERE] = size[kind == G.mjGEOM_SPHERE, 0]
+    capsule = kind == G.mjGEOM_CAPSULE
+    radius[capsule] = size[capsule, 0] + size[capsule, 1]
+    cylinder = kind == G.mjGEOM_CYLINDER
+    radius[cylinder] = np.hypot(size[cylinder, 0], size[cylinder, 1])
+    box = kind == G.mjGEOM_BOX
+    radius[box] = np.linalg.norm(size[box], axis=1)
+    ellipsoid = kind == G.mjGEOM_ELLIPSOID
+    radius[ellipsoid] = size[ellipsoid].max(axis=1)
+    radius[(kind == G.mjGEOM_PLANE) | (radius <= 0.0)] = np.nan
+    return radius
+
+
+def bounding_radius(model: mujoco.MjModel, geom: int) -> float | None:
+    """:func:`bounding_radii` of one geom (None for a plane)."""
+    radius = bounding_radii(model)[geom]
+    return None if np.isnan(radius) else float(radius)
 
 
 def unseen_geoms(model: mujoco.MjModel, data: mujoco.MjData, scn: mujoco.MjvScene,
-                 solid: np.ndarray, *, shadows: bool = True) -> list[int]:
-    """Return the model geoms of an updated scene that can neither show nor cast a shadow in view.
+                 solid: np.ndarray, *, shadows: bool = True,
+                 option: mujoco.MjvOption | None = None) -> list[int]:
+    """Return the drawn geoms that can neither show in a view nor cast a shadow into it.
 
     Args:
         model: The model.
         data: Its data (geom poses), as the scene was updated from.
-        scn: The scene, updated for the view (its geoms and lights).
+        scn: The scene, updated for the view (its lights).
         solid: :func:`view_solid` of the view (the table top fills the image).
         shadows: False: the geoms that cannot show, shadows aside (for a segmentation, which
             has no lights).
+        option: The option the scene is drawn with (its geom groups; MuJoCo's default if None).
     """
     margin = SHADOW_MARGIN if shadows else 0.0
     hull = _shadow_hull(solid, scn, shadows)
     if hull is None:
         return []
-    normals, offsets = hull.equations[:, :3], hull.equations[:, 3]
-    unseen = []
-    for i in range(scn.ngeom):
-        g = scn.geoms[i]
-        if g.objtype != mujoco.mjtObj.mjOBJ_GEOM or g.objid < 0:
-            continue
-        gid = g.objid
-        radius = bounding_radius(model, gid)
-        if radius is None:
-            continue
-        beyond = normals @ data.geom_xpos[gid] + offsets
-        if beyond.max() > radius + margin:
-            unseen.append(int(gid))
-    return unseen
+    groups = np.asarray((option or mujoco.MjvOption()).geomgroup, dtype=bool)
+    drawn = groups[np.clip(model.geom_group, 0, len(groups) - 1)]
+    drawn &= (model.geom_group >= 0) & (model.geom_group < len(groups))
+    # How far each geom's centre lies beyond the hull's farthest face plane (outward normals).
+    beyond = (hull.equations[:, :3] @ data.geom_xpos.T + hull.equations[:, 3:]).max(axis=0)
+    with np.errstate(invalid="ignore"):
+        out = drawn & (beyond > bounding_radii(model) + margin)  # NaN radius (plane): kept
+    return np.flatnonzero(out).tolist()
 
 
 def update_without(model: mujoco.MjModel, geoms: list[int], update,
@@ -290,12 +293,10 @@ def flat_geoms_below(model: mujoco.MjModel, data: mujoco.MjData, z: float) -> li
     Seen from above ``z``, such a geom hides nothing that stands at or above ``z``: a
     segmentation of what stands there (the pieces on the board, the robot) is the same without it.
     """
-    out = []
-    for g in np.flatnonzero(model.geom_type == mujoco.mjtGeom.mjGEOM_BOX):
-        axis = data.geom_xmat[g].reshape(3, 3)[:, 2]
-        if abs(abs(axis[2]) - 1.0) < 1e-9 and data.geom_xpos[g][2] + model.geom_size[g][2] <= z + 1e-9:
-            out.append(int(g))
-    return out
+    flat = np.abs(np.abs(data.geom_xmat[:, 8]) - 1.0) < 1e-9  # the box's z axis is vertical
+    top = data.geom_xpos[:, 2] + model.geom_size[:, 2]
+    out = (model.geom_type == mujoco.mjtGeom.mjGEOM_BOX) & flat & (top <= z + 1e-9)
+    return np.flatnonzero(out).tolist()
 
 
 class Culler:
@@ -347,9 +348,10 @@ class Culler:
             hidden = occlusion(self.model, self.data, scn, width, height)
             if hidden.under_table:
                 solid = view_solid(self.model, self.data, scn, width, height)
-                unseen = [] if solid is None else unseen_geoms(self.model, self.data, scn, solid)
+                unseen = [] if solid is None else unseen_geoms(self.model, self.data, scn, solid,
+                                                               option=no_room)
                 self.outside = [] if solid is None else unseen_geoms(
-                    self.model, self.data, scn, solid, shadows=False)
+                    self.model, self.data, scn, solid, shadows=False, option=no_room)
                 if unseen:
                     scn = update_without(self.model, unseen, update, no_room)
                 self.last_occlusion, self.unseen = hidden, unseen
