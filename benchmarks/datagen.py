@@ -166,8 +166,11 @@ def generation_run(folder: Path, images: int, workers: int, width: int, height: 
     first = min(len(stamps) - 1, workers)
     steady = (len(stamps) - 1 - first) / (stamps[-1] - stamps[first])
     startup = stamps[first] - t0 - first / steady
+    from twin.datagen.run import llvmpipe_threads
+
     return {
-        "workers": workers, "images": images, "shard_size": cfg.shard_size,
+        "workers": workers, "LP_NUM_THREADS": llvmpipe_threads(workers), "images": images,
+        "shard_size": cfg.shard_size,
         "wall_s": round(wall, 2), "images_per_s": round(images / wall, 3),
         "startup_s": round(startup, 2), "steady_images_per_s": round(steady, 3),
         "extrapolated_5000_positions_min": round((startup + PAPER_POSITIONS / steady) / 60, 1),
@@ -205,9 +208,9 @@ def _rss_growth(samples: list[dict]) -> float | None:
     return round(max(full[-1]) - max(full[0]), 1) if len(full) >= 2 else None
 
 
-def _floor_worker(cfg_json: str, indices: list[int], fens: list[str], out) -> None:
+def _floor_worker(cfg_json: str, indices: list[int], fens: list[str], out, lp: int) -> None:
     """Render the near-empty scene's views of some images (a process of :func:`floor_run`)."""
-    os.environ["LP_NUM_THREADS"] = os.environ.get("TWIN_FLOOR_LP", "1")
+    os.environ["LP_NUM_THREADS"] = str(lp)  # as the generator's workers have it
     import chess
     import numpy as np
 
@@ -243,15 +246,17 @@ def floor_run(images: int, workers: int, width: int, height: int) -> dict:
     import multiprocessing as mp
 
     from twin.datagen.positions import self_play_positions
+    from twin.datagen.run import llvmpipe_threads
     from twin.datagen.settings import GenerationConfig
 
     cfg = GenerationConfig(positions=images, seed=1, width=width, height=height)
     fens = list(self_play_positions(images, seed=1).values())[:images]
+    lp = llvmpipe_threads(workers)
     ctx = mp.get_context("spawn")
     out = ctx.Queue()
     parts = [list(range(images))[k::workers] for k in range(workers)]
     procs = [ctx.Process(target=_floor_worker, args=(json.dumps(cfg.to_dict()), part,
-                                                     [fens[i] for i in part], out))
+                                                     [fens[i] for i in part], out, lp))
              for part in parts]
     for proc in procs:
         proc.start()
@@ -263,7 +268,8 @@ def floor_run(images: int, workers: int, width: int, height: int) -> dict:
     for proc in procs:
         proc.join()
     cpu = sum(d[2] for d in done)
-    return {"workers": workers, "images": images, "kept_geoms": list(FLOOR_GEOMS),
+    return {"workers": workers, "LP_NUM_THREADS": lp, "images": images,
+            "kept_geoms": list(FLOOR_GEOMS),
             "wall_s": round(wall, 2), "images_per_s": round(images / wall, 3),
             "cpu_s_per_image": round(cpu / images, 3)}
 
@@ -344,6 +350,10 @@ def main() -> None:
     parser.add_argument("--profile-images", type=int, default=8)
     parser.add_argument("--floor-images", type=int, default=200)
     parser.add_argument("--check-images", type=int, default=6)
+    parser.add_argument("--layouts", nargs="*", default=[],
+                        help="WORKERS:LP_NUM_THREADS layouts timed first on --layout-images "
+                             "each (e.g. 2:1 2:0 3:0), to choose the thread layout by measurement")
+    parser.add_argument("--layout-images", type=int, default=150)
     parser.add_argument("--out", type=Path, default=RESULTS)
     parser.add_argument("--note", default="", help="a remark stored with the results")
     args = parser.parse_args()
@@ -364,6 +374,23 @@ def main() -> None:
     print(json.dumps(results["culling_check"]))
     tmp = Path(tempfile.mkdtemp(prefix="twin-datagen-bench-"))
     try:
+        results["layouts"] = []
+        for layout in args.layouts:
+            workers, lp = (int(v) for v in layout.split(":"))
+            before = os.environ.get("LP_NUM_THREADS")
+            os.environ["LP_NUM_THREADS"] = str(lp)
+            try:
+                run = generation_run(tmp / f"layout{workers}_{lp}", args.layout_images, workers,
+                                     args.width, args.height)
+            finally:
+                if before is None:
+                    os.environ.pop("LP_NUM_THREADS")
+                else:
+                    os.environ["LP_NUM_THREADS"] = before
+            run["LP_NUM_THREADS"] = lp
+            shutil.rmtree(tmp / f"layout{workers}_{lp}", ignore_errors=True)
+            print(json.dumps({k: v for k, v in run.items() if k != "worker_rss_mb"}), flush=True)
+            results["layouts"].append(run)
         results["runs"] = []
         for workers in args.workers:
             floor = floor_run(args.floor_images, workers, args.width, args.height)
