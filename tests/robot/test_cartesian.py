@@ -64,3 +64,21 @@ def test_the_limit_margin_is_the_nearest_joint_limit(ik) -> None:
     q = (lo + hi) / 2
     q[3] = hi[3] - 0.01
     assert limit_margin(ik, q) == pytest.approx(0.01)
+
+
+def test_line_samples_are_seeded_ahead_and_converge_in_about_one_step(ik, monkeypatch) -> None:
+    yaw = motion_config.HAND_YAW
+    start, end = np.array([0.05, 0.42, 0.13]), np.array([0.05, 0.42, 0.04])
+    q0 = ik.solve(start, yaw)
+    steps, seeds = [], []
+    real_step, real_solve = ik._step, ik.solve
+    monkeypatch.setattr(ik, "_step", lambda hard: steps.append(hard) or real_step(hard))
+    monkeypatch.setattr(ik, "solve", lambda p, y, seed=None, **k: seeds.append(seed)
+                        or real_solve(p, y, seed, **k))
+    path = solve_line(ik, start, end, yaw, q0)
+    samples = len(path.s) - 1
+    assert len(seeds) == samples
+    assert np.allclose(seeds[1], 2 * path.q[1] - path.q[0])  # extrapolated from the last two
+    assert len(steps) <= 1.3 * samples
+    for q, point in zip(path.q, np.linspace(start, end, samples + 1)):
+        assert np.linalg.norm(ik.site_pose(q)[0] - point) < 3e-5  # every sample on its point

@@ -53,9 +53,9 @@ def hand_down_rotation(yaw: float) -> np.ndarray:
     The TCP site's z axis runs along the fingers (here straight down) and its y axis along the
     fingers' closing direction (here at ``yaw`` from the world's +x in the horizontal plane).
     """
-    y = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    z = np.array([0.0, 0.0, -1.0])
-    return np.column_stack([np.cross(y, z), y, z])
+    c, s = math.cos(yaw), math.sin(yaw)
+    # Columns x = y cross z, y, z (the cross product written out: it is on the IK's hot path).
+    return np.array([[-s, c, 0.0], [c, s, 0.0], [0.0, 0.0, -1.0]])
 
 
 class HandIK:

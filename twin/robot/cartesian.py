@@ -71,7 +71,10 @@ def solve_line(
     qs = [np.asarray(q_start, dtype=float)]
     for f in fractions[1:]:
         point = start + f * (end - start)
-        q = ik.solve(point, yaw, qs[-1], posture=qs[-1], max_iterations=LINE_IK_ITERATIONS)
+        # Seeded where the last two samples point (the line bends the joint path only slowly,
+        # so a sample converges in about one iteration instead of two), pulled to the last one.
+        seed = qs[-1] if len(qs) < 2 else 2.0 * qs[-1] - qs[-2]
+        q = ik.solve(point, yaw, seed, posture=qs[-1], max_iterations=LINE_IK_ITERATIONS)
         step = float(np.abs(q - qs[-1]).max())
         if step > MAX_JOINT_STEP:
             raise UnreachablePoseError(
