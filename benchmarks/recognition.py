@@ -7,12 +7,15 @@ data set, i.e. the true board pose projected through the true camera), occupancy
 and pieces on the occupied ones, each in one batch. Every board is read with each decoder of
 :mod:`twin.perception.decode`: ``argmax`` (each square on its own, chesscog's way) and ``valid``
 (the most probable placement with one king a side and reachable material; the piece classifier
-then sees all 64 squares). Reports, per decoder,
+then sees the squares above the decoder's occupancy screen, and the others only when they could
+change the placement). Reports, per decoder,
 
 * per-square accuracy and boards without error (targets 99.8 % and 95 %; chesscog: 99.77 % and
   93.86 % on its synthetic test set), with the errors broken down by kind;
-* seconds per board for recognition (crops + both classifiers; decoding the image file is not
-  counted), mean and 95th percentile (target: under 0.5 s on this CPU with the fast models);
+* seconds per board for recognition (crops + both classifiers + decoding and the legality check;
+  decoding the image file is not counted), mean and 95th percentile (target, issue #17: at most
+  0.2 s on this two-core CPU with the fast models), and how many squares the piece classifier
+  saw;
 * the same without the hidden pieces (less than a quarter visible), and where those stand;
 * the architectures, their input sizes, their training time and settings, and the machine.
 
@@ -30,6 +33,7 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -40,7 +44,8 @@ import twin  # noqa: F401  (sets MUJOCO_GL)
 
 TARGET_SQUARE = 0.998
 TARGET_BOARD = 0.95
-TARGET_SECONDS = 0.5
+#: Seconds per board, mean over the test boards, with either decoder (issue #17; was 0.5 s).
+TARGET_SECONDS = 0.2
 #: A piece is "hidden" below this visible share (the labels' per-square visibility): in the
 #: twin's hand-camera images the gripper finger covers part of the h-file, and tall pieces hide
 #: short ones; no classifier can see those. Figures are given with and without them.
@@ -101,8 +106,10 @@ class _Score:
         self.errors = {"empty_as_occupied": 0, "occupied_as_empty": 0, "wrong_piece": 0}
         self.outcomes = {"ok": 0, "retry": 0, "halt": 0}
         self.times: list[float] = []
+        self.cpu_times: list[float] = []
+        self.piece_squares: list[int] = []
 
-    def add(self, truth, reading, hidden: np.ndarray, seconds: float) -> None:
+    def add(self, truth, reading, hidden: np.ndarray, seconds: float, cpu_seconds: float) -> None:
         import chess
 
         got = reading.recognition.board()
@@ -125,9 +132,13 @@ class _Score:
         self.seen_clean += wrong_seen == 0
         self.outcomes[reading.outcome] += 1
         self.times.append(seconds)
+        self.cpu_times.append(cpu_seconds)
+        if reading.classified is not None:
+            self.piece_squares.append(int(np.count_nonzero(reading.classified)))
 
     def figures(self) -> dict:
         t = np.array(self.times[1:] if len(self.times) > 1 else self.times)  # first: warm-up
+        cpu = np.array(self.cpu_times[1:] if len(self.cpu_times) > 1 else self.cpu_times)
         per_square, boards = self.correct / self.squares, self.clean / self.boards
         return {
             "per_square_accuracy": per_square, "boards_without_error": boards,
@@ -137,6 +148,13 @@ class _Score:
                 "boards_without_error": self.seen_clean / max(1, self.boards)},
             "seconds_per_board": {"mean": float(t.mean()), "p95": float(np.percentile(t, 95)),
                                   "max": float(t.max())},
+            # CPU time of this process (all its threads): on a machine that others load, with
+            # one thread, close to what the board takes on an idle one.
+            "cpu_seconds_per_board": {"mean": float(cpu.mean()),
+                                      "p95": float(np.percentile(cpu, 95))},
+            "piece_squares_per_board": {
+                "mean": float(np.mean(self.piece_squares)) if self.piece_squares else None,
+                "boards_with_all_64": int(sum(n == 64 for n in self.piece_squares))},
             "targets_met": {"per_square": per_square >= TARGET_SQUARE,
                             "boards": boards >= TARGET_BOARD,
                             "seconds": float(t.mean()) <= TARGET_SECONDS},
@@ -171,9 +189,10 @@ def evaluate(args) -> dict:
             for sq in np.flatnonzero(hidden):
                 hidden_by_file[chess.square_file(int(sq))] += 1
             for name, rec in recognizers.items():
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 reading = rec.read(image, geometry, turn=sample.white_to_move)
-                scores[name].add(truth, reading, hidden, time.perf_counter() - t0)
+                scores[name].add(truth, reading, hidden, time.perf_counter() - t0,
+                                 time.process_time() - c0)
             if (i + 1) % 50 == 0:
                 print(f"  {i + 1}/{n} boards: " + "; ".join(
                     f"{name} {s.correct / s.squares:.4%} squares, {s.clean / s.boards:.2%} boards"
@@ -210,11 +229,19 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--max-test", type=int, default=None, help="only the first N test boards")
     p.add_argument("--device", default="auto")
+    p.add_argument("--threads", type=int, default=None,
+                   help="torch threads for recognition (default: torch's, one per core)")
     p.add_argument("--out", default=str(DEFAULT_OUT))
     args = p.parse_args(argv)
     if args.train:
         train_models(args)
+    if args.threads is not None:
+        import torch
+
+        torch.set_num_threads(args.threads)
+    load_before = round(os.getloadavg()[0], 2)
     figures = evaluate(args)
+    figures["load_average_1m_before"] = load_before  # the machine's own "load_average_1m" is after
     figures["note"] = args.note
     figures["targets"] = {"per_square_accuracy_min": TARGET_SQUARE,
                           "boards_without_error_min": TARGET_BOARD,
@@ -236,8 +263,9 @@ def main(argv=None) -> int:
         print(f"{args.label}, {name}: per square {f['per_square_accuracy']:.4%} (target "
               f"{TARGET_SQUARE:.1%}), boards without error {f['boards_without_error']:.2%} "
               f"(target {TARGET_BOARD:.0%}), {f['seconds_per_board']['mean']:.3f} s per board "
-              f"(target < {TARGET_SECONDS} s); without the {figures['hidden_pieces']['count']} "
-              f"hidden pieces: {f['without_hidden_pieces']['per_square_accuracy']:.4%} per square, "
+              f"(p95 {f['seconds_per_board']['p95']:.3f} s; target <= {TARGET_SECONDS} s); "
+              f"without the {figures['hidden_pieces']['count']} hidden pieces: "
+              f"{f['without_hidden_pieces']['per_square_accuracy']:.4%} per square, "
               f"{f['without_hidden_pieces']['boards_without_error']:.2%} boards")
     print(f"{figures['test_boards']} test boards -> {out}")
     return 0
