@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from twin.scenes.builder import UNDER_TABLE_GROUP, build_scene
-from twin.scenes.culling import (CULLED_GROUP, Occlusion, bounding_radius, flat_geoms_below,
-                                 occlusion, unseen_geoms, view_solid)
+from twin.scenes.culling import (CULLED_GROUP, bounding_radius, flat_geoms_below, unseen_geoms,
+                                 view_solid)
+from twin.scenes.occlusion import Occlusion, occlusion
 from twin.scenes.render import SceneRenderer
 
 SIZE = (320, 180)

@@ -22,7 +22,8 @@ from twin.assets import robot
 from twin.errors import OutputError, UnknownViewError
 from twin.scenes import views
 from twin.scenes.builder import PANDA_PREFIX, TwinScene
-from twin.scenes.culling import Culler, Occlusion, occlusion  # noqa: F401 (re-exported)
+from twin.scenes.culling import Culler
+from twin.scenes.occlusion import Occlusion, occlusion  # noqa: F401 (re-exported)
 from twin.scenes.errors import ImageSizeError
 
 
