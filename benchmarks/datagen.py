@@ -31,12 +31,15 @@ import time
 from pathlib import Path
 
 import twin  # noqa: F401  (sets MUJOCO_GL before MuJoCo loads)
+from twin.datagen.settings import GenerationConfig
 
 RESULTS = Path(__file__).resolve().parent / "results" / "datagen.json"
 PAPER_POSITIONS = 5000
 #: Issue #17's targets: 5,000 positions in 10 minutes (8.3 img/s), within 1.5x of the floor.
 TARGET_MINUTES = 10.0
 TARGET_FLOOR_RATIO = 1.5
+#: The generator's own shard size (``twin datagen --shard-size``'s default).
+GENERATOR_SHARD_SIZE = GenerationConfig.__dataclass_fields__["shard_size"].default
 #: Resident memory is sampled every this many images.
 RSS_EVERY = 500
 #: What the floor's near-empty scene keeps of the generator's scene.
@@ -137,13 +140,14 @@ def _own_seconds() -> float:
     return t.user + t.system + t.children_user + t.children_system
 
 
-def generation_run(folder: Path, images: int, workers: int, width: int, height: int) -> dict:
+def generation_run(folder: Path, images: int, workers: int, width: int, height: int,
+                   shard_size: int | None = None) -> dict:
     """Make a data set and time it."""
     from twin.datagen.run import generate
     from twin.datagen.settings import GenerationConfig
 
     cfg = GenerationConfig(positions=images, seed=1, width=width, height=height,
-                           shard_size=max(1, images // (4 * workers)))
+                           shard_size=shard_size or max(1, images // (4 * workers)))
     stamps: list[float] = []
     rss: list[dict] = []
 
@@ -204,7 +208,8 @@ def _children_rss_mb() -> list[float]:
 
 def _rss_growth(samples: list[dict]) -> float | None:
     """Largest worker RSS at the last sample less at the first full one (MB)."""
-    full = [s["workers_rss_mb"] for s in samples if s["images"] >= RSS_EVERY and s["workers_rss_mb"]]
+    full = [s["workers_rss_mb"] for s in samples
+            if s["images"] >= RSS_EVERY and s["workers_rss_mb"]]
     return round(max(full[-1]) - max(full[0]), 1) if len(full) >= 2 else None
 
 
@@ -348,6 +353,9 @@ def main() -> None:
     parser.add_argument("--width", type=int, default=1920)
     parser.add_argument("--height", type=int, default=1080)
     parser.add_argument("--profile-images", type=int, default=8)
+    parser.add_argument("--shard-size", type=int, default=GENERATOR_SHARD_SIZE,
+                        help="images per shard (a worker holds one shard's samples until it "
+                             "writes it: its memory grows with this)")
     parser.add_argument("--floor-images", type=int, default=200)
     parser.add_argument("--check-images", type=int, default=6)
     parser.add_argument("--layouts", nargs="*", default=[],
@@ -395,7 +403,8 @@ def main() -> None:
         for workers in args.workers:
             floor = floor_run(args.floor_images, workers, args.width, args.height)
             print(json.dumps(floor), flush=True)
-            run = generation_run(tmp / f"w{workers}", args.images, workers, args.width, args.height)
+            run = generation_run(tmp / f"w{workers}", args.images, workers, args.width,
+                                 args.height, args.shard_size)
             run["floor"] = floor
             run["floor_ratio"] = round(floor["images_per_s"] / run["steady_images_per_s"], 3)
             print(json.dumps({k: v for k, v in run.items() if k != "worker_rss_mb"}), flush=True)
