@@ -73,7 +73,6 @@ def stage_profile(width: int, height: int, images: int) -> dict:
     from twin.datagen.sample import SampleMaker
     from twin.datagen.codec import encode_image, encode_labels
     from twin.datagen.settings import GenerationConfig, sample_seed
-    from twin.scenes.builder import piece_body_name
 
     cfg = GenerationConfig(positions=images, width=width, height=height)
     t0 = time.perf_counter()
@@ -97,13 +96,11 @@ def stage_profile(width: int, height: int, images: int) -> dict:
         staged = maker.stage.apply(params, board)
         T, _ = maker._geometry(params.pose())
         lap("draw + stage + camera")
-        labels_of = maker._base_labels.copy()
-        for p in staged.placements:
-            labels_of[maker._piece_geoms[piece_body_name(p.name)]] = p.square + 1
+        labels_of = maker.geom_labels(staged.placements)
         maker.renderer.update(maker.scene.data, maker.camera)
         bgr, _ = maker.renderer.bgr()
         lap("render RGB")
-        labels = maker.renderer.labels(labels_of, maker._under_pieces())
+        labels = maker.renderer.labels(labels_of, maker.under_pieces())
         lap("render segmentation")
         maker.visibility.estimate(labels, staged.placements, maker.scene.data, maker.K, T)
         lap("visibility")
@@ -289,7 +286,6 @@ def culling_check(width: int, height: int, images: int) -> dict:
     from twin.datagen.randomize import draw_params
     from twin.datagen.sample import SampleMaker
     from twin.datagen.settings import GenerationConfig, sample_seed
-    from twin.scenes.builder import piece_body_name
 
     cfg = GenerationConfig(positions=images, width=width, height=height)
     maker = SampleMaker(cfg)
@@ -300,14 +296,12 @@ def culling_check(width: int, height: int, images: int) -> dict:
         board = chess.Board(fen)
         params = draw_params(np.random.default_rng(sample_seed(0, i)), board, cfg.ranges)
         placements = maker.stage.apply(params, board).placements
-        geom_labels = maker._base_labels.copy()
-        for place in placements:
-            geom_labels[maker._piece_geoms[piece_body_name(place.name)]] = place.square + 1
+        geom_labels = maker.geom_labels(placements)
         out = []
-        for renderer, below in ((maker.renderer, maker._under_pieces()), (full, [])):
+        for renderer, below in ((maker.renderer, maker.under_pieces()), (full, [])):
             renderer.update(maker.scene.data, maker.camera)
             out.append((renderer.bgr()[0], renderer.labels(geom_labels, below)))
-        unseen.append(maker.renderer._culler.last_unseen)
+        unseen.append(maker.renderer.last_unseen)
         rgb.append(int(np.count_nonzero(np.any(out[0][0] != out[1][0], axis=-1))))
         labels.append(int(np.count_nonzero(out[0][1] != out[1][1])))
     full.close()

@@ -11,7 +11,6 @@ from twin.datagen.randomize import draw_params
 from twin.datagen.sample import SampleMaker
 from twin.datagen.settings import GenerationConfig
 from twin.scenes import render
-from twin.scenes.builder import piece_body_name
 
 pytestmark = pytest.mark.slow
 
@@ -46,16 +45,14 @@ def test_culling_and_leaving_the_boards_out_of_the_segmentation_change_nothing(p
         board = chess.Board()
         params = draw_params(np.random.default_rng(3), board, cfg.ranges)
         placements = maker.stage.apply(params, board).placements
-        geom_labels = maker._base_labels.copy()
-        for place in placements:
-            geom_labels[maker._piece_geoms[piece_body_name(place.name)]] = place.square + 1
-        below = maker._under_pieces()
+        geom_labels = maker.geom_labels(placements)
+        below = maker.under_pieces()
         assert model.geom("table").id in below and model.geom("board").id in below
         images = []
         for renderer, leave_out in ((maker.renderer, below), (full, [])):
             renderer.update(pool_scene.data, maker.camera)
             images.append((renderer.bgr()[0], renderer.labels(geom_labels, leave_out)))
-        assert maker.renderer._culler.last_unseen > 0
+        assert maker.renderer.last_unseen > 0
         (a, la), (b, lb) = images
         assert np.count_nonzero(np.any(a != b, axis=-1)) <= 2
         assert np.count_nonzero(la != lb) <= 2

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from twin.scenes.builder import UNDER_TABLE_GROUP, build_scene
-from twin.scenes.culling import (CULLED_GROUP, bounding_radius, flat_geoms_below, unseen_geoms,
+from twin.scenes.culling import (CULLED_GROUP, bounding_radii, flat_geoms_below, unseen_geoms,
                                  view_solid)
 from twin.scenes.occlusion import Occlusion, occlusion
 from twin.scenes.render import SceneRenderer
@@ -24,6 +24,16 @@ def _updated(scene, view: str) -> mujoco.Renderer:
     renderer = mujoco.Renderer(scene.model, SIZE[1], SIZE[0])
     renderer.update_scene(scene.data, camera=view)
     return renderer
+
+
+def _ready_view_unseen(scene, **kwargs) -> set[int]:
+    """:func:`unseen_geoms` of the ready view of a scene."""
+    renderer = _updated(scene, "ready")
+    try:
+        solid = view_solid(scene.model, scene.data, renderer.scene, *SIZE)
+        return set(unseen_geoms(scene.model, scene.data, renderer.scene, solid, **kwargs))
+    finally:
+        renderer.close()
 
 
 def test_a_camera_at_the_horizon_sees_the_room_and_the_sky(start_scene):
@@ -76,13 +86,8 @@ def test_the_view_solid_runs_from_the_near_plane_down_to_the_table_top(start_sce
 
 
 def test_the_arms_base_is_left_out_and_what_the_view_shows_is_kept(start_scene):
-    m, d = start_scene.model, start_scene.data
-    renderer = _updated(start_scene, "ready")
-    try:
-        solid = view_solid(m, d, renderer.scene, *SIZE)
-        unseen = set(unseen_geoms(m, d, renderer.scene, solid))
-    finally:
-        renderer.close()
+    m = start_scene.model
+    unseen = _ready_view_unseen(start_scene)
     names = {m.geom(g).name or m.body(m.geom_bodyid[g]).name for g in unseen}
     assert any("link0" in n for n in names), names  # the base, far behind the camera
     assert m.geom("board").id not in unseen and m.geom("table").id not in unseen
@@ -105,13 +110,8 @@ def test_a_geom_out_of_view_that_shadows_the_board_is_kept():
                                 rgba=[0.2, 0.2, 0.2, 1])
 
     scene = build_scene(extend=add_caster)
-    m, d = scene.model, scene.data
-    renderer = _updated(scene, "ready")
-    try:
-        solid = view_solid(m, d, renderer.scene, *SIZE)
-        unseen = unseen_geoms(m, d, renderer.scene, solid)
-    finally:
-        renderer.close()
+    m = scene.model
+    unseen = _ready_view_unseen(scene)
     assert m.geom("caster").id not in unseen
     assert m.geom("far").id in unseen
     with SceneRenderer(scene) as culled, SceneRenderer(scene, cull=False) as full:
@@ -148,23 +148,18 @@ def test_the_bounding_radius_follows_a_geom_resized_after_compiling():
     scene = build_scene(extend=add_ball)
     m = scene.model
     ball = m.geom("ball").id
-    assert bounding_radius(m, ball) == pytest.approx(0.01)
+    assert bounding_radii(m)[ball] == pytest.approx(0.01)
     m.geom_size[ball][0] = 0.2  # as the data generator sizes its distractors
-    assert bounding_radius(m, ball) == pytest.approx(0.2)
+    assert bounding_radii(m)[ball] == pytest.approx(0.2)
     assert m.geom_rbound[ball] == pytest.approx(0.01)  # MuJoCo's stays the compiled size
-    assert bounding_radius(m, m.geom("floor").id) is None
+    assert np.isnan(bounding_radii(m)[m.geom("floor").id])  # a plane has no bounding sphere
     box = m.geom("table").id
-    assert bounding_radius(m, box) == pytest.approx(np.linalg.norm(m.geom_size[box]))
+    assert bounding_radii(m)[box] == pytest.approx(np.linalg.norm(m.geom_size[box]))
 
 
 def test_the_segmentations_culling_ignores_shadows(start_scene):
-    m, d = start_scene.model, start_scene.data
-    renderer = _updated(start_scene, "ready")
-    try:
-        solid = view_solid(m, d, renderer.scene, *SIZE)
-        with_shadows = set(unseen_geoms(m, d, renderer.scene, solid))
-        without = set(unseen_geoms(m, d, renderer.scene, solid, shadows=False))
-    finally:
-        renderer.close()
+    m = start_scene.model
+    with_shadows = _ready_view_unseen(start_scene)
+    without = _ready_view_unseen(start_scene, shadows=False)
     assert with_shadows < without  # more can be left out where shadows do not matter
     assert m.geom("board").id not in without

@@ -96,6 +96,11 @@ class FrameRenderer:
         self._scn.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = 0
         self._scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
 
+    @property
+    def last_unseen(self) -> int:
+        """How many geoms beside the room the last update left out (0 before any)."""
+        return 0 if self._culler is None else self._culler.last_unseen
+
     def bgr(self, depth: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
         """Render the colour image as (H, W, 3) BGR (OpenCV's order) and, if asked, the depth.
 

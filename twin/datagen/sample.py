@@ -122,7 +122,15 @@ class SampleMaker:
         self._piece_geoms = {b: model.geom(f"{b}_visual").id for b in self._bodies}
         self._board_geom = model.geom("board").id
 
-    def _under_pieces(self) -> list[int]:
+    def geom_labels(self, placements: list) -> np.ndarray:
+        """Label of each model geom for an image: square + 1 on the placed pieces' visual geoms,
+        :data:`OCCLUDER` on the robot and the distractors, 0 elsewhere."""
+        labels = self._base_labels.copy()
+        for place in placements:
+            labels[self._piece_geoms[piece_body_name(place.name)]] = place.square + 1
+        return labels
+
+    def under_pieces(self) -> list[int]:
         """The flat boxes of label 0 under the board's top face (table, board): no piece hides
         behind them, so the segmentation leaves them out."""
         board = self._board_geom
@@ -176,12 +184,9 @@ class SampleMaker:
         placements = self.stage.apply(params, board).placements
         pose = params.pose()
         T, geometry = self._place_camera(rng, params, pose)
-        geom_labels = self._base_labels.copy()
-        for place in placements:
-            geom_labels[self._piece_geoms[piece_body_name(place.name)]] = place.square + 1
         self.renderer.update(self.scene.data, self.camera)
         bgr, depth = self.renderer.bgr(depth=self.cfg.depth)
-        labels = self.renderer.labels(geom_labels, self._under_pieces())
+        labels = self.renderer.labels(self.geom_labels(placements), self.under_pieces())
         vis = self.visibility.estimate(labels, placements, self.scene.data, self.K, T)
         bgr, params.sensor.auto_gains = self.sensor.apply(bgr, params.sensor)
         pieces, offsets, yaws = self._square_arrays(board, params)

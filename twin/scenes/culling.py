@@ -107,12 +107,6 @@ def bounding_radii(model: mujoco.MjModel) -> np.ndarray:
     return radius
 
 
-def bounding_radius(model: mujoco.MjModel, geom: int) -> float | None:
-    """:func:`bounding_radii` of one geom (None for a plane)."""
-    radius = bounding_radii(model)[geom]
-    return None if np.isnan(radius) else float(radius)
-
-
 def unseen_geoms(model: mujoco.MjModel, data: mujoco.MjData, scn: mujoco.MjvScene,
                  solid: np.ndarray, *, shadows: bool = True,
                  option: mujoco.MjvOption | None = None) -> list[int]:

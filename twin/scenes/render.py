@@ -116,7 +116,6 @@ class SceneRenderer:
     def __init__(self, scene: TwinScene, *, cull: bool = True):
         self.scene = scene
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
-        self.cull = cull
         self._option = mujoco.MjvOption()
         self._culler = Culler(scene.model, scene.data, enabled=cull)
 
