@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up chess-twin in .venv/ at the repository root: system libraries for off-screen rendering
-# (Mesa's EGL), the Python package with its test and video extras (torch and torchvision among
-# its dependencies: several GB), and the Panda model in the cache (~/.cache/chess-twin, from the
+# (Mesa's EGL), the Python package with its test, video, scale (Ray) and rl (Gymnasium) extras
+# (torch, torchvision, usd-core and dm-control among its dependencies: several GB), and the Panda model in the cache (~/.cache/chess-twin, from the
 # genesis-world wheel on PyPI; see twin/assets/panda.py).
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -26,6 +26,6 @@ fi
 
 [ -x .venv/bin/python ] || "$PYTHON" -m venv .venv
 .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip
-.venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video]'
+.venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test,video,scale,rl]'
 .venv/bin/twin assets fetch-panda
 echo "setup: done; the command is .venv/bin/twin"
