@@ -59,6 +59,10 @@ PIECE_FRICTION = 0.6  # twin default, felt base on a lacquered board
 CAMERA_WIDTH = 1920  # px (SPEC)
 CAMERA_HEIGHT = 1080  # px (SPEC)
 CAMERA_FOVY_DEG = 54.0  # deg, vertical field of view (SPEC; about 85 deg horizontal at 16:9)
+# m, the ZED2's pixel pitch (Stereolabs' ZED 2 datasheet: 2 um x 2 um pixels; HD1080 is a crop,
+# not a binning). Only the USD camera's physical lens size uses it (focal length 2.12 mm at the
+# 54 deg above); every projection depends on the field of view alone.
+CAMERA_PIXEL_SIZE = 2.0e-6
 LOCALIZATION_CAPTURES = 5  # SPEC: averages the marker positions over 5 captures
 # Hand-eye transform of the real robot (SPEC): intrinsic Z-X-Y Euler angles in degrees and a
 # translation in metres, of the camera's optical frame (OpenCV convention: z forward, y down)

@@ -1,9 +1,10 @@
 """``twin move`` and ``twin grasp-bench``: the robot acting on what it perceives.
 
-``twin move --fen FEN --move UCI [--belief truth|localized] [--speed S] [--video MP4] [--json]``
-builds the position's scene, makes the robot's belief (``localized``, the default: the hover
-localization through the error model, :mod:`twin.closedloop.belief`; ``truth``: the oracle),
-carries the move out from it (:func:`twin.robot.move.execute_move`) and prints whether it
+``twin move --fen FEN --move UCI [--belief truth|localized] [--speed S] [--video MP4]
+[--usd OUT.usd] [--json]`` builds the position's scene, makes the robot's belief (``localized``,
+the default: the hover localization through the error model, :mod:`twin.closedloop.belief`;
+``truth``: the oracle), carries the move out from it (:func:`twin.robot.move.execute_move`),
+optionally recorded as USD time samples (:mod:`twin.robot.usd_recorder`), and prints whether it
 succeeded, its duration in simulated time, the grasps' outcomes (the *finger gap*,
 ``finger_gap_mm`` in the JSON), displaced pieces and the position after it (``fen_after``).
 Exit status 0 on success, 1 when the move failed in physics.
@@ -129,6 +130,10 @@ def _cmd_move(args: argparse.Namespace) -> int:
     model = _error_model(args.error_model)
     compensation = _compensation(args.compensation)
     video = prepare_video(args.video, size)
+    if args.usd:
+        from twin.scenes.usd_output import check_usd_output
+
+        check_usd_output(args.usd, package=True)
 
     from twin.robot import move as robot_move
     from twin.robot import runner as robot_runner
@@ -139,12 +144,16 @@ def _cmd_move(args: argparse.Namespace) -> int:
     world = None
     if args.belief == "localized":
         world = _localized_world(runner, model, compensation, args.seed)
-    report = run_recorded(runner, video, size,
-                          lambda: robot_move.execute_move(runner, board, move, world=world))
+    from twin.robot.usd_recorder import recorded
+
+    report = run_recorded(runner, video, size, recorded(
+        runner, args.usd, lambda: robot_move.execute_move(runner, board, move, world=world)))
     if args.json:
         print_json(report, video)
     else:
         _print_move(report, video)
+        if args.usd:
+            print(f"  usd: {args.usd}")
     return 0 if report.success else EXIT_FAILED
 
 
@@ -250,6 +259,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            f"robot's {config.SPEED_SCALE})")
     _add_belief_arguments(move, belief=True)
     add_video_arguments(move)
+    move.add_argument("--usd", metavar="OUT.usd", default=None,
+                      help="write the scene with the move as USD time samples (every moving "
+                           "body's pose, 25 a simulated second, beside the video's frames if "
+                           "--video too; .usd, .usda, .usdc or .usdz; docs/usd.md)")
     move.add_argument("--json", action="store_true", help="print the full report as JSON")
     add_panda_argument(move)
     move.set_defaults(func=_cmd_move)

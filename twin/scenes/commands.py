@@ -1,4 +1,5 @@
-"""``twin render`` and ``twin scene``: a position's scene, rendered to PNG or written as MJCF.
+"""``twin render`` and ``twin scene``: a position's scene, rendered to PNG or written as MJCF or
+USD (:mod:`twin.scenes.usd`).
 
 ``render`` and ``scene`` draw any placement a FEN describes (it need not be reachable in a game).
 The arguments are checked before any work: the view, the image size (positive, and at most what
@@ -47,12 +48,30 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_scene(args: argparse.Namespace) -> int:
-    from twin.scenes.builder import SceneConfig, build_scene
-    from twin.scenes.export import export_scene
+    from twin.scenes.errors import UsdError
+    from twin.scenes.usd_output import check_usd_output, check_usdz_output
 
-    check_writable_dir(args.out)
+    if not (args.out or args.usd or args.usdz):
+        raise UsdError("scene needs an output: --out DIR (MJCF), --usd FILE or --usdz FILE")
+    if args.out:
+        check_writable_dir(args.out)
+    if args.usd:
+        check_usd_output(args.usd)
+    if args.usdz:
+        check_usdz_output(args.usdz)
+    from twin.scenes.builder import SceneConfig, build_scene
+
     scene = build_scene(SceneConfig(fen=args.fen, seed=args.seed, panda_path=args.panda))
-    print(export_scene(scene, args.out))
+    if args.out:
+        from twin.scenes.export import export_scene
+
+        print(export_scene(scene, args.out))
+    if args.usd or args.usdz:
+        from twin.scenes.usd import write_scene_usd
+
+        for path in (args.usd, args.usdz):
+            if path:
+                print(write_scene_usd(scene, path))
     return 0
 
 
@@ -77,12 +96,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_panda_argument(render)
     render.set_defaults(func=_cmd_render)
 
-    scene = sub.add_parser("scene", help="write a position's scene as a standalone MJCF folder",
-                           description="Write a position's scene as a standalone MJCF folder. "
-                                       + ANY_PLACEMENT)
+    scene = sub.add_parser("scene", help="write a position's scene as MJCF and/or USD",
+                           description="Write a position's scene as a standalone MJCF folder "
+                                       "(--out), a USD layer (--usd) or a USD package (--usdz); "
+                                       "at least one. " + ANY_PLACEMENT)
     scene.add_argument("--fen", default="startpos",
                        help="a FEN, or 'startpos' (any placement; need not be reachable)")
-    scene.add_argument("--out", required=True, help="folder to write scene.xml and assets/ into")
+    scene.add_argument("--out", default=None, metavar="DIR",
+                       help="folder to write scene.xml and assets/ into")
+    scene.add_argument("--usd", default=None, metavar="OUT.usd",
+                       help="write the scene as a USD layer (.usd, .usda or .usdc; Z up, metres), "
+                            "its textures in OUT_textures/ beside it (docs/usd.md)")
+    scene.add_argument("--usdz", default=None, metavar="OUT.usdz",
+                       help="write the scene as a USD package: one zip with the textures inside")
     scene.add_argument("--seed", type=int, default=None)
     add_panda_argument(scene)
     scene.set_defaults(func=_cmd_scene)
