@@ -7,9 +7,11 @@ max square-centre error in mm and the time per localization, then the error agai
 hand-eye calibration error (random directions, fixed magnitudes) and against extra noise on the
 detected marker corners (both from the same captures; "refused" counts the fits that the default
 consistency checks reject, the error is then that of a fit with loose tolerances). Writes
-``benchmarks/results/localize.json``.
+``benchmarks/results/localize.json`` and the hand-eye curve beside it,
+``benchmarks/results/localize_hand_eye.png`` (:func:`twin.perception.plots.draw_hand_eye`).
 
-Run: ``python benchmarks/localize.py`` (about 5 minutes on two CPU cores with software EGL).
+Run: ``python benchmarks/localize.py`` (about 5 minutes on two CPU cores with software EGL);
+``python benchmarks/localize.py --plot-only`` draws the picture from the JSON already written.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from twin.perception.localization_scene import (DEFAULT_MAX_SHIFT, DEFAULT_MAX_Y
                                                 build_localization_scene, randomize_lighting,
                                                 randomized_board_pose, seed_streams)
 from twin.perception.localize import add_pixel_noise
+from twin.perception.plots import draw_hand_eye
 from twin.perception.pipeline import localize_detections, localize_in_scene
 
 #: Targets of the issue, without injected calibration error.
@@ -248,8 +251,24 @@ def print_results(results: dict) -> None:
         print(f"  {row['sigma_px']:5.2f} px            -> " + _curve_cell(row))
 
 
+def plot_path(out: Path) -> Path:
+    """The hand-eye picture beside the JSON: ``localize.json`` -> ``localize_hand_eye.png``."""
+    return out.with_name(f"{out.stem}_hand_eye.png")
+
+
+def draw(results: dict, path: Path) -> Path:
+    """Draw the hand-eye curve of a results record (its settings in the title)."""
+    s = results.get("settings", {})
+    cam = s.get("camera", {})
+    title = (f"localization error against injected hand-eye error ({s.get('scenes', '?')} "
+             f"scenes, {s.get('captures', '?')} captures, {cam.get('width', '?')} x "
+             f"{cam.get('height', '?')})")
+    return draw_hand_eye(results.get("hand_eye_curve", []), path, title=title,
+                         target=results.get("target"))
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the benchmark from the command line; write the JSON."""
+    """Run the benchmark from the command line; write the JSON and the hand-eye picture."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=50)
     parser.add_argument("--captures", type=int, default=config.LOCALIZATION_CAPTURES)
@@ -261,7 +280,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--fen", default="startpos")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
+    parser.add_argument("--plot-only", action="store_true",
+                        help="do not run: draw the hand-eye picture from the JSON in --out")
     args = parser.parse_args(argv)
+    if args.plot_only:
+        try:
+            results = json.loads(args.out.read_text())
+            print(f"written to {draw(results, plot_path(args.out))}")
+        except (OSError, ValueError) as exc:  # no JSON, a damaged one, or nothing to draw
+            parser.error(f"--plot-only: {args.out}: {exc}")
+        return 0
     camera = CameraSettings(width=args.width, height=args.height,
                             sensor_noise=args.sensor_noise,
                             auto_exposure=not args.no_auto_exposure)
@@ -269,7 +297,7 @@ def main(argv: list[str] | None = None) -> int:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2) + "\n")
     print_results(results)
-    print(f"\nwritten to {args.out}")
+    print(f"\nwritten to {args.out} and {draw(results, plot_path(args.out))}")
     return 0
 
 

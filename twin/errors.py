@@ -57,3 +57,8 @@ class RecognitionInputError(TwinError, ValueError):
 class CameraRecordError(TwinError, ValueError):
     """A camera record (``K``, ``T_world_cam``, ``board_pose``) with a missing or malformed field;
     the message names the file or argument it came from."""
+
+
+class FigureDataError(TwinError, ValueError):
+    """Records a figure cannot be drawn from (none, or without the fields it plots); the message
+    names the figure and what is missing."""
