@@ -141,6 +141,11 @@ ROWS = [
      ["datagen", "game", "--pgn", "{d}/none.pgn", "--games", "1", "--out", "{d}/g"], "none.pgn"),
     ("datagen-game-bad-games",
      ["datagen", "game", "--pgn", "{d}/notes.txt", "--games", "first", "--out", "{d}/g"], "games"),
+    ("datagen-shard-past-the-last-part",
+     ["datagen", "--positions", "2", "--shard", "2/2", "--out", "{d}/set"], "part 2 of 2"),
+    ("datagen-ray-not-an-address",
+     ["datagen", "--positions", "2", "--out", "{d}/set", "--ray", "generate"], "ray address"),
+    ("datagen-merge-no-part", ["datagen", "merge", "{d}/folder"], "no part"),
     # train
     ("train-missing-data",
      ["train", "--data", "{d}/noset", "--task", "occupancy", "--arch", "small_cnn", "--epochs",

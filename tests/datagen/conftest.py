@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from datagen_sets import LABELLED, SMALL
+from datagen_sets import LABELLED, SMALL, TINY
 
 
 @pytest.fixture(scope="session")
@@ -29,6 +29,18 @@ def small_set(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("datagen") / "small"
     report = generate(folder, SMALL, workers=1, progress=False)
     assert report.made == 4 and report.shards == 2
+    return folder
+
+
+@pytest.fixture(scope="session")
+def tiny_set(tmp_path_factory) -> Path:
+    """TINY (5 images at 160 x 90, 3 shards), made in this process: what Ray and the parts of a
+    job array must reproduce byte for byte."""
+    from twin.datagen.run import generate
+
+    folder = tmp_path_factory.mktemp("datagen") / "tiny"
+    report = generate(folder, TINY, workers=0, progress=False)
+    assert report.made == 5 and report.shards == 3
     return folder
 
 

@@ -14,6 +14,9 @@ from twin.datagen.settings import GenerationConfig
 LABELLED = GenerationConfig(positions=6, seed=11, width=960, height=540, shard_size=2)
 #: The smallest useful data set, for worker and storage checks (with depth maps).
 SMALL = GenerationConfig(positions=4, seed=5, width=320, height=180, shard_size=2, depth=True)
+#: The cheapest set with an uneven split into parts: 5 images at 160 x 90 in 3 shards, the last
+#: one short (part 0/2 makes shards 0 and 2, part 1/2 shard 1); for the scale-out tests.
+TINY = GenerationConfig(positions=5, seed=3, width=160, height=90, shard_size=2)
 #: Two short games, for the game set's names and positions.
 TINY_PGN = """[Event "one"]
 [White "A"]

@@ -18,6 +18,8 @@ from pathlib import Path
 
 from twin import config
 from twin.arguments import check_writable
+from twin.datagen.scale_cli import (add_merge_verb, add_scale_options, check_scale_args,
+                                    manifest_name)
 from twin.errors import OutputError, TwinError
 from twin.files import sha256_file
 
@@ -91,6 +93,7 @@ def _add_generate_options(p: argparse.ArgumentParser) -> None:
                         "every finished shard is re-checked by SHA-256 and a damaged one remade; "
                         "an error if --out holds no data set")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_scale_options(p)
 
 
 def _requested(args: argparse.Namespace) -> dict:
@@ -118,13 +121,13 @@ def _requested(args: argparse.Namespace) -> dict:
 
 def _config(args: argparse.Namespace):
     """Return the GenerationConfig to make (None: resume with the folder's own)."""
-    from twin.datagen.manifest import MANIFEST, read_manifest
+    from twin.datagen.manifest import read_manifest
     from twin.datagen.settings import GenerationConfig
 
     given = _requested(args)
     out = Path(args.out)
-    if args.resume and (out / MANIFEST).exists():
-        base = read_manifest(out).config
+    if args.resume and (out / manifest_name(args)).exists():
+        base = read_manifest(out, manifest_name(args)).config
         if "pgn" in given and given.get("pgn_sha256") == base.pgn_sha256:
             given["pgn"] = base.pgn  # the same file, perhaps by another path
         return dataclasses.replace(base, **given)
@@ -138,10 +141,14 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     if args.out is None:
         raise TwinError("datagen: --out DIR is required to make a data set")
     out = Path(args.out)
-    if args.resume and not (out / _MANIFEST).is_file():
-        what = "does not exist" if not out.exists() else f"holds no {_MANIFEST}"
-        raise DatasetDirError(f"nothing to resume: {out} {what}; leave out --resume to make a "
-                              f"new data set")
+    check_scale_args(args)
+    if args.resume and not (out / manifest_name(args)).is_file():
+        what = "does not exist" if not out.exists() else f"holds no {manifest_name(args)}"
+        parts = sorted(out.glob("part_*_of_*.json")) if out.is_dir() else []
+        hint = (f"it holds job-array parts ({parts[0].name}...): resume one with --shard I/N, "
+                f"or join them with twin datagen merge {out}") if parts and args.shard is None \
+            else "leave out --resume to make a new data set"
+        raise DatasetDirError(f"nothing to resume: {out} {what}; {hint}")
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
     if workers < 0:
         raise TwinError(f"datagen: --workers must not be negative, got {workers}")
@@ -153,7 +160,7 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     check_image_size(cfg.width, cfg.height)  # before the manifest is written
 
     report = generate(args.out, cfg, workers=workers, resume=args.resume,
-                      progress=not args.no_progress, notify=_note)
+                      progress=not args.no_progress, notify=_note, ray=args.ray, part=args.shard)
     _emit(f"{report.folder}: {report.total} samples; this run made {report.made} in "
           f"{report.shards} shards, {report.seconds:.1f} s ({report.images_per_second:.2f} img/s)")
     return 0
@@ -162,8 +169,14 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 def _cmd_inspect(args: argparse.Namespace) -> int:
     from twin.datagen.stats import dataset_stats, format_stats
 
+    if args.plot is not None:
+        check_writable(args.plot)  # before the shards are read
     stats = dataset_stats(args.dir, verify=args.verify)
     _emit(json.dumps(stats, indent=1) if args.json else format_stats(stats))
+    if args.plot is not None:
+        from twin.datagen.plots import draw_balance
+
+        _note(f"class balance drawn in {draw_balance(stats, args.plot)}")
     return 0
 
 
@@ -280,7 +293,8 @@ def register(subparsers) -> None:
     dg = subparsers.add_parser(
         "datagen", help="make synthetic data sets of labelled positions (and inspect them)",
         description=GENERATE_DESCRIPTION + " Sub-verbs: generate (the same), inspect, preview, "
-                    "export; piece-square and game render the real robot's fine-tuning and game "
+                    "export, merge (the parts of --shard I/N); "
+                    "piece-square and game render the real robot's fine-tuning and game "
                     "sets.")
     _add_generate_options(dg)
     dg.set_defaults(func=_cmd_generate)
@@ -300,6 +314,9 @@ def register(subparsers) -> None:
     inspect.add_argument("--json", action="store_true", help="print JSON")
     inspect.add_argument("--verify", action="store_true",
                          help="read every byte and check each shard's SHA-256")
+    inspect.add_argument("--plot", metavar="PNG", default=None,
+                         help="also draw the class balance (empty/occupied per split, each "
+                              "piece by colour) as a PNG")
     inspect.set_defaults(func=_cmd_inspect)
 
     preview = verbs.add_parser("preview", help="draw a sample's labels on its image")
@@ -313,6 +330,7 @@ def register(subparsers) -> None:
     export.add_argument("--out", required=True, metavar="DIR2")
     export.add_argument("--format", choices=("chesscog",), default="chesscog")
     export.set_defaults(func=_cmd_export)
+    add_merge_verb(verbs)
 
     ps = verbs.add_parser(
         "piece-square", help="render the real piece-square set (160 photos, fine-tuning)",

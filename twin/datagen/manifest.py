@@ -13,6 +13,11 @@ complete. Keys:
   written before these were recorded lacks them, and its shards cannot be verified);
 * ``complete``: whether every shard has been written;
 * ``runs``: per generation run, the images made, the workers, the seconds, the machine.
+
+A part of a data set made by a job array (``twin datagen --shard I/N``, :mod:`twin.datagen.parts`)
+keeps the same manifest under its own name, :func:`part_file_name` (``part_I_of_N.json``), with
+``part: [I, N]``: several parts write into one shared folder without racing on one file, and
+``twin datagen merge`` (:mod:`twin.datagen.merge`) joins their records into ``manifest.json``.
 """
 
 from __future__ import annotations
@@ -33,6 +38,11 @@ from twin.files import write_atomic
 MANIFEST = "manifest.json"
 
 
+def part_file_name(part: tuple[int, int]) -> str:
+    """Return the file name of the manifest of part ``(I, N)`` of a data set."""
+    return f"part_{part[0]}_of_{part[1]}.json"
+
+
 @dataclass
 class Manifest:
     """The manifest of a data set.
@@ -43,6 +53,8 @@ class Manifest:
         complete: Whether every shard exists.
         runs: One record per generation run.
         records: Shard file name -> ``{"samples", "bytes", "sha256"}`` of each shard written.
+        part: ``(I, N)`` for the manifest of part I of N (its shards are those numbered I
+            modulo N; ``complete`` is then that of the part); None for a whole data set.
     """
 
     config: GenerationConfig
@@ -50,6 +62,18 @@ class Manifest:
     complete: bool = False
     runs: list[dict] = field(default_factory=list)
     records: dict[str, dict] = field(default_factory=dict)
+    part: tuple[int, int] | None = None
+
+    @property
+    def file_name(self) -> str:
+        """The manifest's file name in the data set folder."""
+        return MANIFEST if self.part is None else part_file_name(self.part)
+
+    def owned(self) -> list[int]:
+        """Return the numbers of the shards this manifest makes (all, or those of its part)."""
+        count = len(self.config.shard_ranges())
+        return list(range(count)) if self.part is None else list(range(self.part[0], count,
+                                                                         self.part[1]))
 
     def shards(self) -> list[dict]:
         """Return ``{"file", "start", "stop"}`` of every shard, with its record if it has one."""
@@ -67,8 +91,9 @@ class Manifest:
 
     def to_json(self) -> str:
         """Return the manifest as JSON text."""
+        part = {} if self.part is None else {"part": list(self.part)}
         return json.dumps({
-            "format": FORMAT, "format_version": FORMAT_VERSION,
+            "format": FORMAT, "format_version": FORMAT_VERSION, **part,
             "config": self.config.to_dict(),
             "splits": self.split_counts(),
             "shards": self.shards(),
@@ -78,22 +103,22 @@ class Manifest:
         }, indent=1)
 
     def write(self, folder: str | os.PathLike) -> Path:
-        """Write ``manifest.json`` atomically (:func:`twin.files.write_atomic`: temporary file,
-        fsync, rename)."""
-        return write_atomic(Path(folder) / MANIFEST, self.to_json().encode())
+        """Write ``manifest.json`` (or the part's file) atomically
+        (:func:`twin.files.write_atomic`: temporary file, fsync, rename)."""
+        return write_atomic(Path(folder) / self.file_name, self.to_json().encode())
 
 
-def read_manifest(folder: str | os.PathLike) -> Manifest:
-    """Read a data set's manifest.
+def read_manifest(folder: str | os.PathLike, name: str = MANIFEST) -> Manifest:
+    """Read a data set's manifest (``name``: a part's, :func:`part_file_name`).
 
     Raises:
         DatasetError: If there is none, or it is not a manifest of this format.
     """
-    path = Path(folder) / MANIFEST
+    path = Path(folder) / name
     try:
         values = json.loads(path.read_text())
     except FileNotFoundError:
-        raise DatasetError(f"{folder} is not a data set: it has no {MANIFEST}") from None
+        raise DatasetError(f"{folder} is not a data set: it has no {name}") from None
     except (OSError, ValueError) as exc:
         raise DatasetError(f"cannot read {path}: {exc}") from None
     if not isinstance(values, dict) or values.get("format") != FORMAT:
@@ -112,6 +137,7 @@ def read_manifest(folder: str | os.PathLike) -> Manifest:
         return Manifest(config=GenerationConfig.from_dict(values["config"]),
                         positions=[Position(fen, split) for fen, split in values["positions"]],
                         complete=bool(values.get("complete", False)),
-                        runs=list(values.get("runs", [])), records=records)
+                        runs=list(values.get("runs", [])), records=records,
+                        part=tuple(values["part"]) if "part" in values else None)
     except (KeyError, TypeError, ValueError) as exc:
         raise DatasetError(f"{path} is damaged: {exc}") from None

@@ -11,6 +11,10 @@ Each shard's record (samples, bytes, SHA-256: :mod:`twin.datagen.integrity`) goe
 manifest as soon as the shard is written. A resumed run first re-checks every finished shard
 against its record and remakes a damaged one: every image depends only on the config and its
 index, so the remade shard has the bytes the original had.
+
+The shards run on local worker processes, in this process, or as Ray tasks (``ray``:
+:mod:`twin.datagen.ray_backend`); a job array's part (``part``: :mod:`twin.datagen.parts`) makes
+and checks only its own shards and keeps its own manifest, touching nothing of the other parts.
 """
 
 from __future__ import annotations
@@ -42,7 +46,7 @@ class RunReport:
         folder: The data set folder.
         made: Images made by this run.
         shards: Shards written by this run.
-        total: Images in the data set.
+        total: Images in the data set (in the part, for a part).
         seconds: Wall time of the rendering part of the run.
         bytes: Bytes of the shards written by this run.
         remade: The damaged shards this run found (and made again), as file names.
@@ -123,11 +127,15 @@ def prepare(folder: str | os.PathLike, cfg: GenerationConfig | None, resume: boo
 
 
 def pending_shards(folder: Path, manifest: Manifest) -> list[int]:
-    """Remove leftover temporary files and return the shards still to be made."""
+    """Remove leftover temporary files and return the shards still to be made (of a part: only
+    its own, so that the other parts' files in a shared folder are left alone)."""
+    owned = manifest.owned()
+    mine = None if manifest.part is None else {f".{shard_name(k)}" for k in owned}
     for path in folder.iterdir():
-        if is_temp(path.name) or path.name.startswith(f".{MANIFEST}.tmp-"):
+        ours = is_temp(path.name) and (mine is None or path.name.partition(".tmp-")[0] in mine)
+        if ours or path.name.startswith(f".{manifest.file_name}.tmp-"):
             path.unlink(missing_ok=True)
-    return [k for k in range(len(manifest.shards())) if not (folder / shard_name(k)).exists()]
+    return [k for k in owned if not (folder / shard_name(k)).exists()]
 
 
 def recheck_shards(folder: Path, manifest: Manifest) -> list[str]:
@@ -139,7 +147,8 @@ def recheck_shards(folder: Path, manifest: Manifest) -> list[str]:
     added to the manifest now.
     """
     damaged = []
-    for entry in manifest.shards():
+    entries = manifest.shards()
+    for entry in (entries[k] for k in manifest.owned()):
         path = folder / entry["file"]
         if not path.exists():
             continue
@@ -263,21 +272,28 @@ def machine_info() -> dict:
     return info
 
 
-def plan_text(folder: Path, cfg: GenerationConfig, workers: int) -> str:
+def plan_text(folder: Path, cfg: GenerationConfig, workers: int, ray: str | None = None,
+              part: tuple[int, int] | None = None) -> str:
     """Return the one-line plan of a data set: positions, size, workers, shards, folder."""
     shards = len(cfg.shard_ranges())
     workers = min(workers, shards)
     where = "in this process" if workers == 0 else \
         f"on {workers} worker process{'es' if workers != 1 else ''}"
+    if ray is not None:
+        where = f"as Ray tasks on the Ray cluster at {ray}" if ray else \
+            f"as Ray tasks on a local Ray with {workers} CPUs"
+    mine = "" if part is None else \
+        f" (part {part[0]}/{part[1]}: {len(range(part[0], shards, part[1]))} of them)"
     return (f"datagen: {cfg.positions} positions at {cfg.width} x {cfg.height} "
-            f"({cfg.image_format}) in {shards} shards of up to {cfg.shard_size}, {where}, "
+            f"({cfg.image_format}) in {shards} shards of up to {cfg.shard_size}{mine}, {where}, "
             f"into {folder}")
 
 
 def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers: int = 1,
              resume: bool = False, progress: bool = True,
              on_image: Callable[[], None] | None = None,
-             notify: Callable[[str], None] | None = None) -> RunReport:
+             notify: Callable[[str], None] | None = None, ray: str | None = None,
+             part: tuple[int, int] | None = None) -> RunReport:
     """Make (or complete, with ``resume``) a data set in a folder.
 
     Args:
@@ -289,6 +305,10 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
         on_image: Called in this process each time an image is done (e.g. for timing).
         notify: Called with each line to show the user before the work (the damaged shards
             found, the plan); the command line prints them on stderr.
+        ray: Run the shards as Ray tasks: on the cluster at this address, or ``""`` on a local
+            Ray with ``workers`` CPUs (None: worker processes of this machine).
+        part: ``(I, N)``: make only part I of N, with its own manifest
+            (:func:`twin.datagen.parts.prepare_part`; ``twin datagen merge`` joins the parts).
 
     Raises:
         DatasetDirError, PgnError, NotEnoughPositionsError, DiskFullError, DatagenError:
@@ -297,9 +317,21 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
     """
     folder = Path(folder)
     say = notify or (lambda line: None)
-    manifest = prepare(folder, cfg, resume)
+    if ray is not None:
+        from twin.datagen.ray_backend import import_ray
+
+        if workers < 1:
+            raise DatagenError("datagen --ray runs the shards as Ray tasks: --workers (the CPUs "
+                               "of a local Ray) must be at least 1")
+        import_ray()  # a missing Ray is told before the folder is touched
+    if part is None:
+        manifest = prepare(folder, cfg, resume)
+    else:
+        from twin.datagen.parts import prepare_part
+
+        manifest = prepare_part(folder, cfg, part, resume)
     # after every check (an error is one line, no plan before it), before any rendering
-    say(plan_text(folder, manifest.config, workers))
+    say(plan_text(folder, manifest.config, workers, ray, part))
     pending_shards(folder, manifest)  # leftover temporary files go first
     remade = recheck_shards(folder, manifest)
     if remade:  # the manifest must not say complete while a shard is gone
@@ -310,12 +342,12 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
             f"making it again")
     todo = pending_shards(folder, manifest)
     ranges = manifest.config.shard_ranges()
-    total = manifest.config.positions
     remaining = sum(ranges[k][1] - ranges[k][0] for k in todo)
+    owned = sum(ranges[k][1] - ranges[k][0] for k in manifest.owned())
     workers = max(0, min(workers, len(todo)))
     if resume:
-        say(f"datagen: resuming: {remaining} images in {len(todo)} of {len(ranges)} shards "
-            f"still to make")
+        say(f"datagen: resuming: {remaining} images in {len(todo)} of "
+            f"{len(manifest.owned())} shards still to make")
 
     def on_done(info: dict) -> None:
         manifest.records[shard_name(info["shard"])] = {k: info[k] for k in
@@ -323,20 +355,28 @@ def generate(folder: str | os.PathLike, cfg: GenerationConfig | None, *, workers
         _write_manifest(folder, manifest)
 
     t0 = time.perf_counter()
-    with _progress_bar(total, total - remaining, progress, on_image) as bar:
+    with _progress_bar(owned, owned - remaining, progress, on_image) as bar:
         if not todo:
             done = []
+        elif ray is not None:
+            from twin.datagen.ray_backend import run_on_ray
+
+            done = run_on_ray(folder, manifest, todo, ray, workers, bar, on_done)
         elif workers == 0:
             done = _run_in_process(folder, manifest, todo, bar, on_done)
         else:
             lp_threads = llvmpipe_threads(workers)
             done = _run_workers(folder, manifest, todo, workers, bar, lp_threads, on_done)
     seconds = time.perf_counter() - t0
-    report = RunReport(folder, sum(d["samples"] for d in done), len(done), total, seconds,
+    report = RunReport(folder, sum(d["samples"] for d in done), len(done), owned, seconds,
                        sum(d["bytes"] for d in done), remade)
     manifest.complete = not pending_shards(folder, manifest)
+    where = {} if ray is None else {"ray": ray or "local"}
+    if part is not None:
+        where["part"] = f"{part[0]}/{part[1]}"
     manifest.runs.append({"made": report.made, "shards": report.shards, "workers": workers,
-                          "seconds": round(seconds, 3), "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                          **where, "seconds": round(seconds, 3),
+                          "time": time.strftime("%Y-%m-%dT%H:%M:%S"),
                           **machine_info()})
     _write_manifest(folder, manifest)
     return report
