@@ -5,14 +5,12 @@ from __future__ import annotations
 
 import math
 
-import cv2
 import numpy as np
-import pytest
 import torch
 from torch import nn
 
 from twin.train.data import CropArrays
-from twin.train.evaluate import confusion_matrix, draw_confusion, evaluate, predict_logits
+from twin.train.evaluate import confusion_matrix, evaluate, predict_logits
 
 
 class RedOrBlue(nn.Module):
@@ -59,16 +57,3 @@ def test_predict_logits_in_batches_and_on_nothing(toy_arrays):
     assert predict_logits(model, empty).numel() == 0
     ev = evaluate(model, empty, ("a", "b"))
     assert ev["n"] == 0 and math.isnan(ev["accuracy"]) and ev["confusion"] == [[0, 0], [0, 0]]
-
-
-def test_draw_confusion_writes_a_picture_with_a_cell_per_pair(tmp_path):
-    path = tmp_path / "c.png"
-    draw_confusion(np.array([[5, 0, 0], [1, 4, 0], [0, 0, 0]]), ("x", "y", "z"), path, "t")
-    img = cv2.imread(str(path))
-    assert img.shape == (90 + 3 * 56 + 20, 110 + 3 * 56 + 20, 3)
-    # the first diagonal cell (all of its row right) is shaded green, an empty cell stays white
-    cell = lambda i, j: img[90 + i * 56 + 4, 110 + j * 56 + 4]  # noqa: E731
-    assert cell(0, 0)[1] == 255 and cell(0, 0)[0] < 100
-    assert cell(0, 1).tolist() == [255, 255, 255]
-    with pytest.raises(OSError, match="cannot write"):
-        draw_confusion(np.eye(2), ("a", "b"), tmp_path / "none" / "c.png")

@@ -79,3 +79,28 @@ def test_training_writes_the_curves_beside_the_confusion_matrix(tmp_path, toy_ar
     history = json.loads((run / "metrics.json").read_text())["history"]
     s = curve_series(history)
     assert s["phase_starts"] == [2] and all(math.isfinite(v) for v in s["val_loss"])
+
+
+def test_confusion_shares_are_per_true_class_and_the_picture_is_written(tmp_path):
+    from twin.train.plots import confusion_shares, draw_confusion
+
+    m = np.array([[5, 0, 0], [1, 3, 0], [0, 0, 0]])
+    share = confusion_shares(m)
+    np.testing.assert_allclose(share, [[1, 0, 0], [0.25, 0.75, 0], [0, 0, 0]])
+    path = draw_confusion(m, ("x", "y", "z"), tmp_path / "c.png", "t")
+    width, height = _png_size(path)
+    assert width > 300 and height > 300
+    with Image.open(path) as img:  # the all-right first row's diagonal cell is green, not white
+        colours = {px for px in img.convert("RGB").getdata()}
+    assert any(g > 150 and r < 120 and b < 120 for r, g, b in colours)
+    assert any(r == 255 and 60 < g < 240 and g == b for r, g, b in colours)  # the error: red
+
+
+def test_a_confusion_matrix_that_does_not_fit_its_classes_is_one_clear_error(tmp_path):
+    from twin.train.plots import draw_confusion
+
+    with pytest.raises(FigureDataError, match="square"):
+        draw_confusion(np.ones((2, 3)), ("a", "b"), tmp_path / "c.png")
+    with pytest.raises(FigureDataError, match="2 rows for 3 classes"):
+        draw_confusion(np.eye(2), ("a", "b", "c"), tmp_path / "c.png")
+    assert not (tmp_path / "c.png").exists()

@@ -3,7 +3,8 @@
 Modules: :mod:`~twin.train.models` (architectures with optional ImageNet weights, the heads of
 phase 1), :mod:`~twin.train.transforms` (Table B1 augmentation, input sizes),
 :mod:`~twin.train.data` (crops streamed from the shards), :mod:`~twin.train.trainer`
-(two-phase loop, resume), :mod:`~twin.train.cpu` (whether bf16 autocast pays on this CPU),
+(two-phase loop, resume), :mod:`~twin.train.distributed` (the loop under torchrun:
+DistributedDataParallel, each rank's share of the data), :mod:`~twin.train.cpu` (whether bf16 autocast pays on this CPU),
 :mod:`~twin.train.checkpoint` (writing state dict + JSON),
 :mod:`~twin.train.evaluate` (accuracy, confusion matrix), :mod:`~twin.train.finetune` (the
 supplement's protocol), :mod:`~twin.train.options` (the commands' options, checked before torch

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 
 from twin.arguments import non_negative_int, positive_float, positive_int
@@ -123,17 +124,24 @@ def _cmd_train(args: argparse.Namespace) -> int:
         raise TrainOptionError(f"{Path(args.out) / 'config.json'} does not describe a training "
                                f"run: {exc}") from None
     summary = train_on_dataset(cfg, args.out, resume=args.resume, progress=not args.no_progress)
+    from twin.train.distributed import from_environment
+
+    if not from_environment().is_main:  # under torchrun, rank 0 alone reports the run
+        return 0
     best = summary["best"]
     _print(summary, args.json, [
         f"{cfg.task} {cfg.arch}: {len(summary['history'])} epochs, {summary['seconds_training']:.0f} s "
         f"training; best epoch {best['epoch']} with validation accuracy {best['val_accuracy']:.4%}",
-        f"checkpoint: {Path(args.out) / 'best'}  (metrics.json, confusion_val.png beside it)"])
+        f"checkpoint: {Path(args.out) / 'best'}  (metrics.json, curves.png, confusion_val.png beside it)"])
     return 0
 
 
 def _cmd_finetune(args: argparse.Namespace) -> int:
     from twin.train.options import TRAIN_OPTIONS, check_input_folder, check_output_folder
 
+    if int(os.environ.get("WORLD_SIZE", "1") or 1) > 1:  # N copies would write one folder
+        raise TrainOptionError("twin finetune runs in one process: start it without torchrun "
+                               "(twin train runs under torchrun)")
     check_output_folder(args.out)  # every check before torch is imported
     check_input_folder(args.data, "--data")
     if args.game is not None:

@@ -26,6 +26,7 @@ from twin.core.piece_classes import LABEL_SYMBOLS as STORED_CLASSES
 from twin.perception.errors import TrainingDataError
 from twin.perception.network_input import prepare_crops
 from twin.perception.tasks import Task
+from twin.train.distributed import rank_share
 
 __all__ = ["CropArrays", "sample_crops", "load_split", "SyntheticChunks", "ArrayChunks",
            "Prefetcher"]
@@ -125,9 +126,12 @@ def split_indices(folder: os.PathLike, split: str, max_samples: int | None = Non
 
 
 def load_split(folder: os.PathLike, split: str, task: Task, input_hw: tuple[int, int],
-               max_samples: int | None = None) -> CropArrays:
-    """Load a whole split's crops (for validation and test sets)."""
-    return _load(folder, split_indices(folder, split, max_samples), task, input_hw)
+               max_samples: int | None = None, rank: int = 0,
+               world_size: int = 1) -> CropArrays:
+    """Load a whole split's crops (for validation and test sets); with ``world_size`` > 1,
+    only every ``world_size``-th image from ``rank`` on (a rank's share, no repeats)."""
+    indices = split_indices(folder, split, max_samples)[rank::world_size]
+    return _load(folder, indices, task, input_hw)
 
 
 class SyntheticChunks:
@@ -145,15 +149,20 @@ class SyntheticChunks:
             (the crops of an image do not change between epochs; augmentation comes after).
             Costs the split's crops at the input size in RAM (e.g. 35,000 piece crops at
             100 x 50 px: 0.5 GB) and spares decoding and warping every image every epoch.
+        rank, world_size: Under torchrun, this process's rank and the number of processes:
+            every rank walks the same chunks and reads its own share of each
+            (:func:`twin.train.distributed.rank_share`). A rank's cache holds what it has cut:
+            over the epochs, most of the split.
     """
 
     def __init__(self, folder: os.PathLike, split: str, task: Task, input_hw: tuple[int, int],
                  chunk_images: int = 64, seed: int = 0, max_samples: int | None = None,
-                 cache: bool = False):
+                 cache: bool = False, rank: int = 0, world_size: int = 1):
         self.folder, self.task, self.input_hw = folder, task, input_hw
         self.indices = np.array(split_indices(folder, split, max_samples))
         self.chunk_images = max(1, chunk_images)
         self.seed = seed
+        self.rank, self.world_size = rank, world_size
         self._dataset: SyntheticDataset | None = None
         self._cache: dict[int, CropArrays] | None = {} if cache else None
 
@@ -166,9 +175,10 @@ class SyntheticChunks:
         return len(self.indices)
 
     def chunk_indices(self, epoch: int, k: int) -> np.ndarray:
-        """The data set indices of chunk ``k`` of an epoch."""
+        """The data set indices of chunk ``k`` of an epoch (this rank's share of it)."""
         order = np.random.default_rng([self.seed, epoch]).permutation(self.indices)
-        return order[k * self.chunk_images:(k + 1) * self.chunk_images]
+        chunk = order[k * self.chunk_images:(k + 1) * self.chunk_images]
+        return rank_share(chunk, self.rank, self.world_size)
 
     def load(self, epoch: int, k: int) -> CropArrays:
         """Decode and crop chunk ``k`` of an epoch."""

@@ -1,11 +1,10 @@
-"""Evaluation of a classifier on crops: accuracy, loss, confusion matrix and its picture."""
+"""Evaluation of a classifier on crops: accuracy, loss and confusion matrix (drawn by
+:func:`twin.train.plots.draw_confusion`)."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 
-import cv2
 import numpy as np
 import torch
 import torch.nn.functional as F
@@ -14,7 +13,7 @@ from torch import nn
 from twin.train.data import CropArrays
 from twin.perception.network_input import to_input
 
-__all__ = ["predict_logits", "evaluate", "confusion_matrix", "draw_confusion"]
+__all__ = ["predict_logits", "evaluate", "confusion_matrix"]
 
 
 @torch.inference_mode()
@@ -59,33 +58,3 @@ def evaluate(model: nn.Module, arrays: CropArrays, classes: Sequence[str],
     return {"n": len(arrays), "accuracy": correct / len(arrays), "loss": loss,
             "errors": len(arrays) - correct,
             "confusion": confusion_matrix(arrays.y, pred, len(classes)).tolist(), "pred": pred}
-
-
-def draw_confusion(matrix: np.ndarray, classes: Sequence[str], path: str | os.PathLike,
-                   title: str = "") -> None:
-    """Write a confusion matrix as a PNG: rows true, columns predicted, shaded by row share."""
-    m = np.asarray(matrix, float)
-    n = len(classes)
-    cell, left, top = 56, 110, 90
-    img = np.full((top + n * cell + 20, left + n * cell + 20, 3), 255, np.uint8)
-    share = m / np.maximum(m.sum(1, keepdims=True), 1)
-    font = cv2.FONT_HERSHEY_SIMPLEX
-    for i in range(n):
-        for j in range(n):
-            x0, y0 = left + j * cell, top + i * cell
-            shade = int(255 - 200 * share[i, j])
-            colour = (shade, shade, 255) if i != j else (shade, 255, shade)
-            cv2.rectangle(img, (x0, y0), (x0 + cell, y0 + cell), colour, -1)
-            cv2.rectangle(img, (x0, y0), (x0 + cell, y0 + cell), (180, 180, 180), 1)
-            text = str(int(m[i, j]))
-            (tw, th), _ = cv2.getTextSize(text, font, 0.4, 1)
-            cv2.putText(img, text, (x0 + (cell - tw) // 2, y0 + (cell + th) // 2), font, 0.4,
-                        (0, 0, 0), 1, cv2.LINE_AA)
-        cv2.putText(img, str(classes[i]), (8, top + i * cell + cell // 2 + 5), font, 0.5,
-                    (0, 0, 0), 1, cv2.LINE_AA)
-        cv2.putText(img, str(classes[i])[:6], (left + i * cell + 4, top - 10), font, 0.45,
-                    (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(img, (title + "  " if title else "") + "rows: true, columns: predicted",
-                (8, 30), font, 0.55, (0, 0, 0), 1, cv2.LINE_AA)
-    if not cv2.imwrite(str(path), img):
-        raise OSError(f"cannot write {path}")

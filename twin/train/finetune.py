@@ -27,7 +27,8 @@ from twin.perception.errors import TrainingDataError
 from twin.perception.network_input import prepare_crops
 from twin.perception.tasks import get_task
 from twin.train.data import ArrayChunks, CropArrays
-from twin.train.evaluate import draw_confusion, evaluate
+from twin.train.evaluate import evaluate
+from twin.train.plots import draw_confusion
 from twin.train.options import check_output_folder
 from twin.train.trainer import TrainConfig, Trainer
 

@@ -1,4 +1,5 @@
-"""Training curves: loss and accuracy of the training and validation data, epoch by epoch.
+"""A training run's pictures: the curves of loss and accuracy epoch by epoch, and the confusion
+matrix.
 
 A run's ``metrics.json`` holds one record per epoch (:meth:`twin.train.trainer.Trainer`); read as
 numbers it says little about how a run went, drawn it shows at a glance whether the loss still
@@ -22,7 +23,7 @@ import numpy as np
 from twin.errors import FigureDataError
 from twin.figures import pyplot, save_png
 
-__all__ = ["curve_series", "draw_curves", "FIGSIZE"]
+__all__ = ["curve_series", "draw_curves", "confusion_shares", "draw_confusion", "FIGSIZE"]
 
 #: Inches (width, height): two panels side by side, 1100 x 440 px at :data:`twin.figures.DPI`.
 FIGSIZE = (10.0, 4.0)
@@ -119,4 +120,63 @@ def draw_curves(history: Sequence[dict], path: str | os.PathLike, title: str = "
     else:
         note = "no validation data"
     fig.suptitle(f"{title}: training curves ({note})" if title else f"training curves ({note})")
+    return save_png(fig, path)
+
+
+def confusion_shares(matrix) -> np.ndarray:
+    """Return each row of a confusion matrix as shares of its true class (a row of zeros stays 0).
+
+    Raises:
+        FigureDataError: The matrix is not square.
+    """
+    m = np.asarray(matrix, float)
+    if m.ndim != 2 or m.shape[0] != m.shape[1] or m.shape[0] == 0:
+        raise FigureDataError(f"confusion matrix: expected a square matrix, got shape {m.shape}")
+    return m / np.maximum(m.sum(1, keepdims=True), 1)
+
+
+def draw_confusion(matrix, classes: Sequence[str], path: str | os.PathLike,
+                   title: str = "") -> Path:
+    """Write a confusion matrix as a PNG: rows true, columns predicted, each cell its count,
+    shaded by its share of the true class (so a rare class's errors show as much as a common
+    one's), the diagonal in green and the errors in red.
+
+    Returns:
+        The path written.
+
+    Raises:
+        FigureDataError: The matrix is not square or does not match the classes.
+        OutputError: The file cannot be written.
+    """
+    share = confusion_shares(matrix)
+    m = np.asarray(matrix)
+    n = len(classes)
+    if share.shape[0] != n:
+        raise FigureDataError(f"confusion matrix: {share.shape[0]} rows for {n} classes")
+    plt = pyplot()
+    side = min(10.0, max(4.5, 2.0 + 0.55 * n))
+    fig, ax = plt.subplots(figsize=(side + 1.0, side), layout="constrained")
+    eye = np.eye(n, dtype=bool)
+    rgb = np.ones((n, n, 3))
+    rgb[eye] = np.stack([1 - 0.7 * share[eye], 1 - 0.25 * share[eye], 1 - 0.7 * share[eye]], -1)
+    off = ~eye
+    # any error at all is tinted (a 1-in-800 confusion would otherwise stay white), more by share
+    tint = np.where(m[off] > 0, 0.2 + 0.8 * np.sqrt(share[off]), 0.0)
+    rgb[off] = np.stack([np.ones(off.sum()), 1 - 0.8 * tint, 1 - 0.8 * tint], -1)
+    ax.imshow(rgb, interpolation="nearest")
+    for i in range(n):
+        for j in range(n):
+            if m[i, j] or i == j:
+                ax.text(j, i, str(int(m[i, j])), ha="center", va="center",
+                        fontsize=8 if n > 8 else 10)
+    ax.set_xticks(range(n), [str(c) for c in classes], rotation=45 if n > 4 else 0,
+                  ha="right" if n > 4 else "center")
+    ax.set_yticks(range(n), [str(c) for c in classes])
+    ax.set_xlabel("predicted")
+    ax.set_ylabel("true")
+    total = m.sum()
+    accuracy = np.trace(m) / total if total else float("nan")
+    head = f"{title}\n" if title else ""
+    ax.set_title(f"{head}confusion matrix: {int(total)} crops, {100 * accuracy:.2f} % right",
+                 fontsize=10)
     return save_png(fig, path)

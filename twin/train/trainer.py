@@ -37,12 +37,13 @@ from twin.perception.errors import CheckpointError, TrainingDataError
 from twin.perception.network_input import to_input
 from twin.perception.networks import get_architecture
 from twin.perception.tasks import get_task
-from twin.train import models
+from twin.train import distributed, models
 from twin.train.checkpoint import save_checkpoint
 from twin.train.cpu import amp_advice
 from twin.train.data import CropArrays, Prefetcher, SyntheticChunks, load_split
 from twin.train.errors import TrainingDivergedError
-from twin.train.evaluate import draw_confusion, evaluate
+from twin.train.evaluate import evaluate
+from twin.train.plots import draw_confusion, draw_curves
 from twin.train.options import CONFIG_FILE, STATE_FILE, check_output_folder, parse_epochs
 from twin.train.transforms import TABLE_B1, augment, input_size
 
@@ -154,6 +155,10 @@ def _device(name: str) -> torch.device:
     return torch.device(name)
 
 
+#: The training sums of an epoch (summed over the ranks under torchrun).
+SUMS = ("train_loss_sum", "train_correct", "train_seen")
+
+
 def _seed(*parts: int) -> int:
     return int(np.random.default_rng(list(parts)).integers(2**62))
 
@@ -172,6 +177,8 @@ class Trainer:
         progress: Show a progress bar.
         after_chunk: Called with (epoch, chunk) after each chunk's state is saved (tests use it
             to stop a run as a kill would).
+        dist: This process's rank under torchrun (:mod:`twin.train.distributed`; default: the
+            single process). ``train_chunks`` and ``val`` are then this rank's shares.
 
     Raises:
         OutputError: ``out`` cannot be written (checked before anything else).
@@ -182,12 +189,13 @@ class Trainer:
     def __init__(self, cfg: TrainConfig, out: str | os.PathLike, train_chunks,
                  val: CropArrays | None = None, base_model: nn.Module | None = None,
                  resume: bool = False, progress: bool = True,
-                 after_chunk: Callable[[int, int], None] | None = None):
-        self.cfg, self.out = cfg, check_output_folder(out)
+                 after_chunk: Callable[[int, int], None] | None = None,
+                 dist: distributed.Context = distributed.SINGLE):
+        self.cfg, self.out, self.dist = cfg, check_output_folder(out), dist
         self.task = get_task(cfg.task)
         self.chunks, self.val = train_chunks, val
         self.progress, self.after_chunk = progress, after_chunk
-        self.device = _device(cfg.device)
+        self.device = dist.device(_device(cfg.device))
         self.out.mkdir(parents=True, exist_ok=True)
         state_path = self.out / STATE_FILE
         if state_path.exists() and not resume:
@@ -202,6 +210,9 @@ class Trainer:
         else:
             self.model = models.build_model(cfg.arch, len(self.task.classes), cfg.pretrained)
         self.model.to(self.device)
+        self._net = self.model  # what steps run through: DDP's wrapper under torchrun
+        #: Validation crops of all ranks together (the trainer validates when there are any).
+        self.val_crops = dist.total(0 if val is None else len(val))
         self.state = {"epoch": 0, "chunk": 0, "history": [], "best": None,
                       "train_loss_sum": 0.0, "train_correct": 0, "train_seen": 0,
                       "epoch_seconds": 0.0}
@@ -210,7 +221,8 @@ class Trainer:
         self.best_model: nn.Module | None = None
         if resume and state_path.exists():
             self._load_state(state_path)
-        write_json_atomic(self.out / CONFIG_FILE, cfg.to_dict(), sort_keys=True)
+        if dist.is_main:
+            write_json_atomic(self.out / CONFIG_FILE, cfg.to_dict(), sort_keys=True)
 
     # -- state ---------------------------------------------------------------------------
     def _load_state(self, path: Path) -> None:
@@ -248,11 +260,16 @@ class Trainer:
             p.requires_grad_(phase == "all" or id(p) in head)
         params = [p for p in self.model.parameters() if p.requires_grad]
         lr = self.cfg.lr_head if phase == "head" else self.cfg.lr_all
+        self._net = None  # DDP tracks the parameters trainable when it wraps: wrap anew
+        self._net = self.dist.wrap(self.model, self.device)
         return torch.optim.Adam(params, lr=lr)
 
     def _train_chunk(self, arrays: CropArrays, optimizer, g: torch.Generator) -> None:
         self.model.train()
         order = torch.randperm(len(arrays), generator=g).numpy()
+        order, own = self.dist.pad_order(order)  # as many steps as every other rank
+        s = self.state
+        before = {k: s[k] for k in SUMS}
         bs = self.cfg.batch_size
         for i in range(0, len(order), bs):
             idx = order[i:i + bs]
@@ -264,7 +281,7 @@ class Trainer:
             x = to_input(batch).to(self.device)
             y = torch.from_numpy(arrays.y[idx]).to(self.device)
             with torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.cfg.amp):
-                logits = self.model(x)
+                logits = self._net(x)
             loss = F.cross_entropy(logits.float(), y)
             if not torch.isfinite(loss):
                 raise TrainingDivergedError(
@@ -276,10 +293,11 @@ class Trainer:
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
-            s = self.state
-            s["train_loss_sum"] += float(loss.detach()) * len(idx)
-            s["train_correct"] += int((logits.argmax(1) == y).sum())
-            s["train_seen"] += len(idx)
+            n = max(0, min(len(idx), own - i))  # the rank's own crops, not the repeats
+            s["train_loss_sum"] += float(loss.detach()) * n
+            s["train_correct"] += int((logits.argmax(1)[:n] == y[:n]).sum())
+            s["train_seen"] += n
+        self.dist.agree_sums(s, before, SUMS)
 
     def _end_epoch(self, epoch: int, phase: str, seconds: float) -> None:
         s = self.state
@@ -288,8 +306,10 @@ class Trainer:
                   "train_loss": s["train_loss_sum"] / seen, "train_accuracy": s["train_correct"] / seen,
                   "train_crops": s["train_seen"], "seconds": round(seconds, 2),
                   "crops_per_s": round(s["train_seen"] / max(seconds, 1e-9), 1)}
-        if self.val is not None and len(self.val):
-            ev = evaluate(self.model, self.val, self.task.classes, self.device, self.cfg.amp)
+        if self.val_crops:
+            self.dist.same_buffers(self.model)  # every rank validates rank 0's batch-norm stats
+            ev = self.dist.combine(evaluate(self.model, self.val, self.task.classes, self.device,
+                                            self.cfg.amp))
             record.update(val_loss=ev["loss"], val_accuracy=ev["accuracy"], val_errors=ev["errors"])
         s["history"].append(record)
         key = (record.get("val_accuracy", 0.0), -record.get("val_loss", 0.0))
@@ -297,12 +317,14 @@ class Trainer:
         if best is None or self.val is None or key > (best["val_accuracy"], -best["val_loss"]):
             s["best"] = {"epoch": epoch + 1, "val_accuracy": record.get("val_accuracy", 0.0),
                          "val_loss": record.get("val_loss", 0.0)}
-            save_checkpoint(self.out / "best", self.model,
-                            self._meta({"metrics": {"val": s["best"]}}))
+            if self.dist.is_main:
+                save_checkpoint(self.out / "best", self.model,
+                                self._meta({"metrics": {"val": s["best"]}}))
         s.update(train_loss_sum=0.0, train_correct=0, train_seen=0, epoch_seconds=0.0)
-        write_json_atomic(self.out / METRICS_FILE, {"config": self.cfg.to_dict(),
-                                                    "history": s["history"], "best": s["best"]},
-                          sort_keys=True)
+        if self.dist.is_main:
+            write_json_atomic(self.out / METRICS_FILE, {"config": self.cfg.to_dict(),
+                                                        "history": s["history"],
+                                                        "best": s["best"]}, sort_keys=True)
 
     # -- run -----------------------------------------------------------------------------
     def run(self) -> dict:
@@ -314,7 +336,7 @@ class Trainer:
         cfg, s = self.cfg, self.state
         n_chunks = len(self.chunks)
         bar = None
-        if self.progress:
+        if self.progress and self.dist.is_main:
             from tqdm import tqdm
             bar = tqdm(total=cfg.epochs * n_chunks, initial=s["epoch"] * n_chunks + s["chunk"],
                        unit="chunk", desc=f"train {cfg.task} {cfg.arch}", dynamic_ncols=True)
@@ -341,7 +363,7 @@ class Trainer:
                     nxt = (epoch, k + 1) if k + 1 < n_chunks else (epoch + 1, 0)
                     if nxt[0] < cfg.epochs:
                         prefetch.request(*nxt)
-                    seed = _seed(cfg.seed, epoch, k)
+                    seed = _seed(cfg.seed, epoch, k, *self.dist.seed_parts)
                     torch.manual_seed(seed)
                     g = torch.Generator().manual_seed(seed)
                     self._train_chunk(arrays, optimizer, g)
@@ -355,7 +377,8 @@ class Trainer:
                     if s["chunk"] == n_chunks:
                         self._end_epoch(epoch, phase, s["epoch_seconds"])
                         s["epoch"], s["chunk"] = epoch + 1, 0
-                    self._save_state(optimizer, phase)
+                    if self.dist.is_main:
+                        self._save_state(optimizer, phase)
                     if self.after_chunk is not None:
                         self.after_chunk(epoch, k)
                     if s["chunk"] == 0:
@@ -364,17 +387,28 @@ class Trainer:
             prefetch.close()
             if bar is not None:
                 bar.close()
-        save_checkpoint(self.out / "last", self.model, self._meta())
+        if self.dist.is_main:
+            save_checkpoint(self.out / "last", self.model, self._meta())
         summary = {"history": s["history"], "best": s["best"],
                    "seconds_this_run": round(time.perf_counter() - started, 1),
                    "seconds_training": round(sum(h["seconds"] for h in s["history"]), 1),
                    "input_hw": list(cfg.input_hw()), "device": str(self.device)}
+        if self.dist.enabled:
+            summary["world_size"] = self.dist.world_size
+        self.dist.barrier()  # rank 0 has written best/
         self.best_model, _ = load_checkpoint(self.out / "best", self.device)
-        if self.val is not None and len(self.val):
-            ev = evaluate(self.best_model, self.val, self.task.classes, self.device, cfg.amp)
-            draw_confusion(np.array(ev["confusion"]), self.task.classes,
-                           self.out / "confusion_val.png", f"{cfg.task} {cfg.arch} (validation)")
+        if self.val_crops:
+            ev = self.dist.combine(evaluate(self.best_model, self.val, self.task.classes,
+                                            self.device, cfg.amp))
+            if self.dist.is_main:
+                draw_confusion(np.array(ev["confusion"]), self.task.classes,
+                               self.out / "confusion_val.png",
+                               f"{cfg.task} {cfg.arch} (validation)")
             summary["val"] = {k: v for k, v in ev.items() if k != "pred"}
+        if not self.dist.is_main:
+            return summary  # rank 0 writes the run's files
+
+        draw_curves(s["history"], self.out / "curves.png", f"{cfg.task} {cfg.arch}")
         write_json_atomic(self.out / "summary.json", summary, sort_keys=True)
         return summary
 
@@ -392,7 +426,9 @@ def train_on_dataset(cfg: TrainConfig, out: str | os.PathLike, *, resume: bool =
     The folder and the image limits are the run's notes: ``data``, and optionally ``max_train``
     and ``max_val`` (the first images of each split).
 
-    The output folder is checked writable before the data set is opened.
+    The output folder is checked writable before the data set is opened. Under torchrun
+    (:mod:`twin.train.distributed`) each process joins the process group, reads its rank's share
+    of the splits and trains its part of every step; the group is left at the end.
 
     Returns:
         The :class:`Trainer` summary.
@@ -402,7 +438,11 @@ def train_on_dataset(cfg: TrainConfig, out: str | os.PathLike, *, resume: bool =
     if "data" not in notes:
         raise TrainingDataError("the run's notes name no data set folder ('data')")
     task, hw = get_task(cfg.task), cfg.input_hw()
-    chunks = SyntheticChunks(notes["data"], "train", task, hw, cfg.chunk_images, cfg.seed,
-                             notes.get("max_train"), cache=cfg.cache)
-    val = load_split(notes["data"], "val", task, hw, notes.get("max_val"))
-    return Trainer(cfg, out, chunks, val, resume=resume, progress=progress).run()
+    dist = distributed.from_environment()
+    with dist.session(dist.device(_device(cfg.device))):
+        share = {"rank": dist.rank, "world_size": dist.world_size} if dist.enabled else {}
+        chunks = SyntheticChunks(notes["data"], "train", task, hw, cfg.chunk_images, cfg.seed,
+                                 notes.get("max_train"), cache=cfg.cache, **share)
+        val = load_split(notes["data"], "val", task, hw, notes.get("max_val"), **share)
+        return Trainer(cfg, out, chunks, val, resume=resume, progress=progress,
+                       dist=dist).run()
