@@ -57,9 +57,11 @@ def _running(pid: int) -> bool:
 def local_ray():
     """A local Ray with 2 CPUs, its files under /tmp (short: Ray's socket paths must fit)."""
     temp = tempfile.mkdtemp(prefix="ray-", dir="/tmp")
+    # children the suite had before (multiprocessing's resource tracker of earlier tests) stay
+    before = _descendants(os.getpid())
     ray.init(num_cpus=2, include_dashboard=False, _temp_dir=temp, log_to_driver=False)
     yield
-    started = _descendants(os.getpid())  # Ray's servers and workers, before they go
+    started = _descendants(os.getpid()) - before  # Ray's servers and workers, before they go
     ray.shutdown()
     deadline = time.monotonic() + 30
     while any(_running(p) for p in started) and time.monotonic() < deadline:

@@ -91,7 +91,7 @@ def test_confusion_shares_are_per_true_class_and_the_picture_is_written(tmp_path
     width, height = _png_size(path)
     assert width > 300 and height > 300
     with Image.open(path) as img:  # the all-right first row's diagonal cell is green, not white
-        colours = {px for px in img.convert("RGB").getdata()}
+        colours = set(map(tuple, np.asarray(img.convert("RGB")).reshape(-1, 3).tolist()))
     assert any(g > 150 and r < 120 and b < 120 for r, g, b in colours)
     assert any(r == 255 and 60 < g < 240 and g == b for r, g, b in colours)  # the error: red
 
