@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 PYTHON=${PYTHON:-python3}
-APT_PACKAGES=(libegl1 libegl-mesa0 libgl1-mesa-dri libglx-mesa0)
+# Mesa's EGL for off-screen rendering; Stockfish for the game (Debian puts it in /usr/games)
+APT_PACKAGES=(libegl1 libegl-mesa0 libgl1-mesa-dri libglx-mesa0 stockfish)
 
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then

@@ -117,6 +117,42 @@ PAPER_TABLE3_N = {"centre": 4, "shifted": 32, "halfway": 16, "edge": 16, "left":
                   "up": 8, "down": 8}
 
 # --------------------------------------------------------------------------------------------
+# Engine and interaction (SPEC, "Engine and interaction"; used by twin.game)
+# --------------------------------------------------------------------------------------------
+ENGINE_DEPTH = 20  # SPEC: search depth of the robot's own move in the paper's game
+ENGINE_THREADS_PAPER = 10  # SPEC: Stockfish 15 ran with 10 threads
+#: Twin default: one thread, since this machine's 2 cores are shared with the physics.
+ENGINE_THREADS = 1
+ENGINE_HASH_MB = 64  # twin default (Stockfish's own default is 16 MB)
+#: Twin default: depth of the evaluation after the human's move. The SPEC measured that
+#: evaluation at about 1 s beside about 5 s for the depth-20 search, a fifth of it; Stockfish
+#: 15.1 on one thread here needs about a fifth of its depth-20 time at depth 14 (median ratio
+#: 0.17 over five middlegame positions, a third at depth 16; docs/game.md).
+EVALUATION_DEPTH = 14
+WIN_PROBABILITY_SLOPE = 0.00368  # SPEC: 100 / (1 + exp(-0.00368 * cp)) percent
+#: SPEC gesture rule on the change of the robot's win probability (percentage points).
+GESTURE_SHAKE_GAIN = 10.0  # SPEC: gain >= 10 (a human blunder) -> shake
+GESTURE_LOOK_GAIN = 5.0  # SPEC: 5 <= gain < 10 -> look at the human
+GESTURE_NOD_LOSS = 5.0  # SPEC: loss >= 5 (a good human move) -> nod
+GESTURE_MAX_CP = 3000  # SPEC: only for non-mate scores with |cp| < 3000
+#: The simulated human's imprecision (twin.game.human), twin defaults: the paper gives none. A
+#: person sets a piece down by eye near its square's centre: the offset per axis is Gaussian
+#: with 2 mm deviation, cut at 5 mm (a tenth of the square; Table 3's "halfway" shift is about
+#: 7 mm, where the real grasp still succeeds 75-100 %); the yaw a Gaussian of 10 deg about the
+#: facing direction. Now and then (one move in ten) the hand brushes a neighbour of the target
+#: square and pushes it up to 3 mm, never off its square.
+HUMAN_OFFSET_SIGMA = 0.002  # m, per axis, twin default
+HUMAN_OFFSET_MAX = 0.005  # m, per axis, twin default
+HUMAN_YAW_SIGMA_DEG = 10.0  # twin default
+HUMAN_NUDGE_PROBABILITY = 0.1  # twin default
+HUMAN_NUDGE_MAX = 0.003  # m, twin default
+#: Simulated seconds the pieces settle after the human's hand has left (twin default).
+HUMAN_SETTLE_S = 0.2
+#: The simulated human's strength (Stockfish's UCI_Elo; twin default: a club player, within
+#: Stockfish 15.1's range of 1350-2850).
+HUMAN_ELO = 1500
+
+# --------------------------------------------------------------------------------------------
 # Error model: what separates the robot's belief from the truth (twin.closedloop.error_model).
 # Each source is drawn afresh for every grasp trial: a Gaussian with the mean and standard
 # deviation below. The paper gives none of these; the values are twin defaults from the
