@@ -28,7 +28,8 @@ FLOORS = {
     "cli": 7,
 }
 #: Imports allowed between units of one floor (importer, imported).
-SAME_FLOOR = {("kinematics", "assets"), ("datagen", "perception"), ("envs", "closedloop")}
+SAME_FLOOR = {("kinematics", "assets"), ("datagen", "perception"), ("envs", "closedloop"),
+              ("game", "closedloop")}
 #: Libraries that a pure core must not load.
 HEAVY = ("mujoco", "trimesh", "torch", "cv2")
 

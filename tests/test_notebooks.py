@@ -24,6 +24,8 @@ EXPECTED = {
                     "models/occupancy/confusion_val.png", "recognized.json", "move.mp4"], 5),
     "grasp_benchmark": (["bench/summary.json", "bench/trials.jsonl", "bench/table.md",
                          "bench/chart.png"], 1),
+    "short_game": (["game/game.pgn", "game/log.jsonl", "game/summary.json",
+                    "game/explanations.txt", "game/timing.png"], 1),
 }
 
 
@@ -89,6 +91,10 @@ def _check_contents(name: str, out: Path) -> None:
         placement = json.loads((out / "recognized.json").read_text())["placement"]
         assert len(chess.BaseBoard(placement).piece_map()) <= 64
         assert (out / "move.mp4").read_bytes()[4:8] == b"ftyp"
+    elif name == "short_game":
+        summary = json.loads((out / "game/summary.json").read_text())
+        assert summary["plies"] == 4 and summary["undetected_perception_errors"] == 0
+        assert (out / "game/game.pgn").read_text().count("[Seed ") == 1
     else:
         summary = json.loads((out / "bench/summary.json").read_text())
         assert [(t["shift"], t["direction"]) for t in summary["trials"]] == \

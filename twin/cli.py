@@ -36,6 +36,7 @@ SUBCOMMAND_MODULES = (
     "twin.perception.commands",
     "twin.robot.commands",
     "twin.closedloop.commands",
+    "twin.game.commands",
     "twin.datagen.commands",
     "twin.train.commands",
 )

@@ -1,0 +1,98 @@
+"""The ``models`` perception: the robot reads the board through its camera and its classifiers.
+
+Each reading renders a robot view of the physics state as it stands, through the capture model
+(auto exposure, the sensor's noise: :mod:`twin.scenes.sensor`), projects the board the robot
+believes (its localized pose) into the image, and recognizes the placement with the trained
+classifiers (:class:`twin.perception.recognize.Recognizer`: crops, occupancy, pieces, decode).
+What it returns is only the placement; :func:`twin.game.perceive.perceive` checks it.
+
+The readings follow the real robot's retries: the ``ready`` view first, then a side view, then
+the ``ready`` view again at another exposure (:data:`READINGS`). The side views are rendered
+from their fixed cameras without moving the arm there: the arm's trip is not simulated (its
+seconds are not counted in the simulated time).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+
+import chess
+import numpy as np
+
+from twin import config
+from twin.scenes.builder import TwinScene
+
+#: (view, exposure factor on the metered one) of each reading in turn.
+READINGS = (("ready", 1.0), ("side_left", 1.0), ("ready", 0.7))
+#: The capture size of the real robot's camera (the ZED2's HD1080).
+CAPTURE_SIZE = (config.CAMERA_WIDTH, config.CAMERA_HEIGHT)
+
+
+class ModelsReader:
+    """Reads the board of a scene with trained classifiers (see the module docstring).
+
+    Args:
+        scene: The simulated world (rendered as it stands at each reading).
+        models_dir: The classifiers' folder (``occupancy`` and ``piece`` checkpoints).
+        board_pose: The board pose the robot believes (its localization).
+        size: Capture size (width, height).
+        rng: The sensor noise's generator.
+        decode: The recognizer's decoder (``valid``: the most probable reachable placement).
+
+    Raises:
+        twin.perception.errors.CheckpointError: A missing or corrupt checkpoint.
+    """
+
+    def __init__(self, scene: TwinScene, models_dir: str | os.PathLike,
+                 board_pose: config.BoardPose, size: tuple[int, int] = CAPTURE_SIZE,
+                 rng: np.random.Generator | None = None, decode: str = "valid") -> None:
+        from twin.perception.recognize import Recognizer
+        from twin.scenes.render import SceneRenderer
+
+        self.recognizer = Recognizer(models_dir, device="cpu", decode=decode)
+        self.scene = scene
+        self.board_pose = board_pose
+        self.size = size
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.renderer = SceneRenderer(scene)
+        #: What the last reading saw: view, exposure and the reading's seconds per stage.
+        self.last: dict = {}
+
+    def capture(self, view: str, factor: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Render a view at the metered exposure times ``factor``; return (image, K, T)."""
+        from twin.scenes.lights import SceneLights
+        from twin.scenes.render import extrinsics, intrinsics
+        from twin.scenes.sensor import add_noise, auto_exposure
+
+        width, height = self.size
+        lights = SceneLights(self.scene)
+        try:
+            exposure = auto_exposure(self.renderer, view, lights) * factor
+            lights.set_exposure(exposure)
+            image = self.renderer.render(view, width, height)
+        finally:
+            lights.restore()
+        image = add_noise(image, config.IMAGE_NOISE_LEVELS, self.rng)
+        K = intrinsics(self.scene, view, width, height).matrix()
+        return image, K, extrinsics(self.scene, view)
+
+    def __call__(self, attempt: int) -> chess.BaseBoard:
+        """Read the board at the given attempt (0: ready view; see :data:`READINGS`)."""
+        from twin.perception.projection import project_board
+
+        view, factor = READINGS[min(attempt, len(READINGS) - 1)]
+        image, K, T = self.capture(view, factor)
+        reading = self.recognizer.read(image, project_board(self.board_pose, K, T))
+        self.last = {"view": view, "exposure_factor": factor,
+                     "seconds": {k: round(v, 4) for k, v in reading.seconds.items()}}
+        return chess.BaseBoard(reading.recognition.placement_fen)
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+def reader(scene: TwinScene, models_dir, board_pose, size=CAPTURE_SIZE,
+           rng: np.random.Generator | None = None) -> Callable[[int], chess.BaseBoard]:
+    """Return the ``models`` reader of a scene (close it with ``.close()``)."""
+    return ModelsReader(scene, models_dir, board_pose, size, rng)

@@ -1,0 +1,181 @@
+"""One ply of the game: the human's move seen and judged, or the robot's move thought and made.
+
+:func:`human_turn`: the simulated human sets a move down (:mod:`twin.game.human`); the robot
+looks (:mod:`twin.game.perceive`: the recognized change, never the truth), evaluates the
+position it recognized (and, at the same depth, the one the human faced), and gestures by the
+SPEC's rule (:func:`twin.game.reaction.reaction`,
+performed with :func:`twin.robot.gestures.perform`). The truth only scores: a recognized move
+that is not the move the human made is an *undetected perception error*.
+
+:func:`robot_turn`: the engine's search, the move carried out in physics from the robot's
+belief (:func:`twin.robot.move.execute_move`), its verification from a fresh look (did the
+board end where the robot meant it to?), and the explanation of the move.
+
+Each returns the ply's log record (:mod:`twin.game.record`) and, when the game must stop, why.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from dataclasses import dataclass
+
+import chess
+import numpy as np
+
+from twin.core import movecode
+from twin.game.perceive import Perception, perceive
+from twin.perception.legality import Halt, MoveFound
+from twin.robot.move import move_kind
+
+
+@dataclass
+class Table:
+    """What a turn works with: the scene's machinery, the engines, the robot's belief.
+
+    Attributes:
+        runner: The robot (:class:`twin.robot.runner.MotionRunner`); ``runner.scene`` is the
+            simulated world.
+        registry: Which body stands where (the scene's bookkeeping, kept by both hands).
+        world: The robot's belief it plans its motion from.
+        engine: The robot's engine.
+        read: The robot's perception: ``read(attempt)`` -> the placement it sees.
+        human: The simulated human (None when the robot plays both sides).
+        explainer: Explains the robot's moves (``explain(prompt_dict) -> str``).
+        depth: The robot's search depth (None: the engine's default).
+        gestures: Whether the robot gestures after the human's moves.
+        truth: The oracle's reader, which scores what ``read`` saw (None: ``read`` is it).
+    """
+
+    runner: object
+    registry: object
+    world: object
+    engine: object
+    read: object
+    human: object = None
+    explainer: object = None
+    depth: int | None = None
+    gestures: bool = True
+    truth: object = None
+
+
+def _base(ply: int, board: chess.Board, side_kind: str) -> dict:
+    return {"ply": ply, "side": "white" if board.turn == chess.WHITE else "black",
+            "side_kind": side_kind, "fen_before": board.fen()}
+
+
+def _move_facts(board: chess.Board, move: chess.Move) -> dict:
+    code = movecode.encode(board, move)
+    return {"uci": move.uci(), "san": board.san(move), "code": str(code),
+            "kind": move_kind(board, move, code), "capture": board.is_capture(move)}
+
+
+def human_turn(table: Table, board: chess.Board, ply: int, rng: np.random.Generator
+               ) -> tuple[dict, str | None]:
+    """Play the human's ply on ``board`` (pushed when the robot recognized a move)."""
+    from twin.game.reaction import reaction
+    from twin.robot.gestures import perform
+
+    wall, sim = wallclock.perf_counter(), table.runner.time
+    scene = table.runner.scene
+    record = _base(ply, board, "human")
+    # The gesture compares evaluations of like depth: the position the human faces, now.
+    before = table.engine.evaluate(board)
+    done = table.human.play(scene, table.runner.executor, table.registry, board, rng)
+    truth = board.copy(stack=False)
+    truth.push(done.move)
+    record["move"] = _move_facts(board, done.move)
+    record["human"] = done.to_dict()
+    record["true_placement"] = truth.board_fen()
+    seen: Perception = perceive(board, table.read)
+    record["perception"] = seen.to_dict()
+    if getattr(table.read, "last", None):
+        record["perception"]["last_capture"] = table.read.last
+    record["recognized_placement"] = seen.recognized
+    timing = {"detection_s": round(seen.seconds, 4), "evaluation_s": 0.0,
+              "evaluation_before_s": round(before.seconds, 4)}
+    record["timing"] = timing
+    halted = None
+    outcome = seen.outcome
+    if isinstance(outcome, MoveFound):
+        record["undetected_perception_error"] = outcome.move != done.move
+        board.push(outcome.move)
+        after = table.engine.evaluate(board)
+        timing["evaluation_s"] = round(after.seconds, 4)
+        record["evaluation_before"] = before.as_dict()
+        record["evaluation"] = after.as_dict()
+        gesture = reaction(before, after, board.turn)
+        record["gesture"] = gesture
+        if gesture and table.gestures:
+            report = perform(table.runner, gesture)
+            record["gesture_report"] = report.to_dict()
+    else:
+        record["undetected_perception_error"] = False
+        halted = (outcome.reason if isinstance(outcome, Halt)
+                  else "the robot saw no change on the board after the human's turn")
+        record["halt"] = halted
+    record["fen_after"] = board.fen()
+    timing["simulated_s"] = round(table.runner.time - sim, 3)
+    timing["wall_s"] = round(wallclock.perf_counter() - wall, 3)
+    return record, halted
+
+
+def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | None]:
+    """Think, move in physics, verify and explain the robot's ply (``board`` pushed on success)."""
+    from twin.robot.move import execute_move
+
+    wall, sim = wallclock.perf_counter(), table.runner.time
+    record = _base(ply, board, "robot")
+    move, evaluation = table.engine.best_move(board, depth=table.depth)
+    record["evaluation"] = evaluation.as_dict()
+    facts = _move_facts(board, move)
+    text = _explain(table, board, move, evaluation)
+    start = wallclock.perf_counter()
+    report = execute_move(table.runner, board, move, registry=table.registry, world=table.world)
+    execution = wallclock.perf_counter() - start
+    facts.update(code=report.code, kind=report.kind,
+                 grasps=[bool(s.grasp and s.grasp.success) for s in report.steps],
+                 steps=[s.to_dict() for s in report.steps], success=report.success,
+                 error=report.error)
+    record["move"] = facts
+    record["explanation"] = text
+    expected = board.copy(stack=False)
+    expected.push(move)
+    look = wallclock.perf_counter()
+    seen = table.read(0).board_fen()
+    look = wallclock.perf_counter() - look
+    true = (table.truth or table.read)(0).board_fen()
+    record["true_placement"] = true
+    record["recognized_placement"] = seen
+    record["verified"] = bool(report.success and seen == expected.board_fen())
+    record["verification"] = report.verification.to_dict() if report.verification else None
+    # The look says the move is done while the board is not as the robot meant it.
+    record["undetected_perception_error"] = seen == expected.board_fen() != true
+    halted = None
+    if not report.success:
+        halted = f"the robot's move {report.code} failed: {report.error}"
+    elif not record["verified"]:
+        halted = (f"the board reads {seen} after the robot's move, not "
+                  f"{expected.board_fen()}")
+    if halted:
+        record["halt"] = halted
+    else:
+        board.push(move)
+    record["fen_after"] = board.fen()
+    record["timing"] = {"search_s": round(evaluation.seconds, 4),
+                        "verification_look_s": round(look, 4),
+                        "execution_s": round(execution, 3),
+                        "execution_sim_s": round(report.duration, 3),
+                        "simulated_s": round(table.runner.time - sim, 3),
+                        "wall_s": round(wallclock.perf_counter() - wall, 3)}
+    return record, halted
+
+
+def _explain(table: Table, board: chess.Board, move: chess.Move, evaluation) -> str | None:
+    """The explanation of the robot's move, from the engine's line and the game so far."""
+    if table.explainer is None:
+        return None
+    from twin.game.prompt import prompt
+
+    data = prompt("explain the move", board, move, evaluation, list(evaluation.pv),
+                  list(board.move_stack))
+    return table.explainer.explain(data)
