@@ -17,16 +17,9 @@ WHITE_MATES_IN_ONE = "6k1/5ppp/8/8/8/8/8/R5K1 w - - 0 1"
 BLACK_MATES_IN_ONE = "r5k1/8/8/8/8/8/5PPP/6K1 b - - 0 1"
 
 
-def _stockfish():
-    try:
-        return find_engine()
-    except EngineError as error:
-        pytest.skip(f"no Stockfish here ({error}); CI installs Debian's stockfish")
-
-
 @pytest.fixture(scope="module")
-def stockfish():
-    with Engine(_stockfish()) as engine:
+def stockfish(stockfish_path):
+    with Engine(stockfish_path) as engine:
         yield engine
 
 
@@ -122,8 +115,8 @@ def test_a_time_limit_or_a_depth_but_not_both(stockfish):
 
 
 @pytest.mark.parametrize("asked, bound", [(100, "min"), (99999, "max")])
-def test_a_strength_is_clamped_to_the_engines_range_and_applied(asked, bound):
-    with Engine(_stockfish(), elo=asked) as weak:
+def test_a_strength_is_clamped_to_the_engines_range_and_applied(asked, bound, stockfish_path):
+    with Engine(stockfish_path, elo=asked) as weak:
         option = weak.options["UCI_Elo"]
         assert weak.elo == getattr(option, bound)
         assert weak.config["UCI_Elo"] == weak.elo and weak.config["UCI_LimitStrength"] is True
@@ -144,8 +137,8 @@ def test_a_binary_that_is_no_uci_engine_is_one_line_naming_it(tmp_path, body):
     assert str(broken) in str(caught.value) and "\n" not in str(caught.value)
 
 
-def test_an_engine_that_dies_mid_game_is_one_line():
-    engine = Engine(_stockfish())
+def test_an_engine_that_dies_mid_game_is_one_line(stockfish_path):
+    engine = Engine(stockfish_path)
     try:
         os.kill(engine._engine.protocol.transport.get_pid(), signal.SIGKILL)
         with pytest.raises(EngineError, match="failed mid-game") as caught:

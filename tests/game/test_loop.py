@@ -9,18 +9,14 @@ import json
 import chess
 import pytest
 
-from twin.game.engine import find_engine
-from twin.game.errors import EngineError, GameError
+from twin.game.errors import GameError
 from twin.game.human import Imprecision, SimulatedHuman, apply_move
 from twin.game.loop import GameSettings, play
 
 
 @pytest.fixture(scope="module", autouse=True)
-def _stockfish():
-    try:
-        find_engine()
-    except EngineError as error:
-        pytest.skip(f"no Stockfish here ({error}); CI installs Debian's stockfish")
+def _stockfish(stockfish_path):
+    """Every test here plays with Stockfish (tests/game/conftest.py)."""
 
 
 class Scripted:

@@ -11,16 +11,11 @@ import chess.pgn
 import pytest
 
 from twin.cli import EXIT_ERROR, main
-from twin.game.engine import find_engine
-from twin.game.errors import EngineError
 
 
 @pytest.fixture(scope="module", autouse=True)
-def _stockfish():
-    try:
-        find_engine()
-    except EngineError as error:
-        pytest.skip(f"no Stockfish here ({error}); CI installs Debian's stockfish")
+def _stockfish(stockfish_path):
+    """Every test here plays with Stockfish (tests/game/conftest.py)."""
 
 
 def _moves(path):
