@@ -123,6 +123,7 @@ def test_the_pawns_samples_go_from_e2_to_e4(recorded_move) -> None:
     # Time codes are frames at the video's rate, from the move's start to its end.
     assert stage.GetTimeCodesPerSecond() == VIDEO_FPS
     assert codes[-1] / VIDEO_FPS == pytest.approx(recorded_move.report["duration_s"], abs=0.05)
+    assert recorded_move.report["usd"] == str(recorded_move.path)  # the JSON names the file
     dt = 0.002  # twin.scenes.builder.TIMESTEP: the first frame comes with the first step
     assert codes[0] == pytest.approx(dt * VIDEO_FPS) and np.diff(codes[1:-1]) == pytest.approx(1)
 

@@ -149,7 +149,7 @@ def _cmd_move(args: argparse.Namespace) -> int:
     report = run_recorded(runner, video, size, recorded(
         runner, args.usd, lambda: robot_move.execute_move(runner, board, move, world=world)))
     if args.json:
-        print_json(report, video)
+        print_json(report, video, args.usd)
     else:
         _print_move(report, video)
         if args.usd:

@@ -95,11 +95,13 @@ def run_recorded(runner, video: str | None, size: tuple[int, int], action):
     return result
 
 
-def print_json(report, video: str | None) -> None:
-    """Print a report as JSON, with the video's path if one was written."""
+def print_json(report, video: str | None, usd: str | None = None) -> None:
+    """Print a report as JSON, with the video's and the USD recording's paths if written."""
     data = report.to_dict()
     if video:
         data["video"] = video
+    if usd:
+        data["usd"] = usd
     print(json.dumps(data, indent=2))
 
 
