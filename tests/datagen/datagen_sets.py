@@ -3,6 +3,7 @@ helpers to compare their rows."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -56,3 +57,16 @@ def error_line(capsys) -> str:
     err = capsys.readouterr().err
     assert err.startswith("twin: error: ") and err.count("\n") == 1, err
     return err
+
+
+def shard_bytes(folder: Path) -> dict[str, bytes]:
+    """Every shard file of a data set folder by name, as bytes (to compare two runs exactly)."""
+    return {p.name: p.read_bytes() for p in sorted(folder.glob("shard_*.h5"))}
+
+
+def manifest_without_runs(folder: Path) -> dict:
+    """A folder's manifest.json without ``runs`` (the times and machines of the runs that made
+    it): what two ways of making the same data set must agree on."""
+    values = json.loads((folder / "manifest.json").read_text())
+    values.pop("runs")
+    return values

@@ -21,7 +21,7 @@ from twin.datagen.manifest import MANIFEST
 from twin.datagen.run import generate
 from twin.datagen.shards import shard_name
 
-from datagen_sets import TINY, error_line
+from datagen_sets import TINY, error_line, manifest_without_runs, shard_bytes
 
 ray = pytest.importorskip("ray")
 pytestmark = pytest.mark.slow
@@ -71,12 +71,6 @@ def local_ray():
 
 
 @pytest.fixture(scope="module")
-def local(tiny_set) -> Path:
-    """TINY made by one local run, in this process (the session's)."""
-    return tiny_set
-
-
-@pytest.fixture(scope="module")
 def on_ray(local_ray, tmp_path_factory) -> Path:
     """TINY made as Ray tasks (only read)."""
     folder = tmp_path_factory.mktemp("ray") / "on_ray"
@@ -85,26 +79,16 @@ def on_ray(local_ray, tmp_path_factory) -> Path:
     return folder
 
 
-def _without_runs(folder: Path) -> dict:
-    values = json.loads((folder / MANIFEST).read_text())
-    values.pop("runs")
-    return values
-
-
-def _shard_bytes(folder: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(folder.glob("shard_*.h5"))}
-
-
-def test_a_local_ray_makes_the_bytes_of_a_local_run(local, on_ray):
-    assert _shard_bytes(on_ray) == _shard_bytes(local)
-    assert len(_shard_bytes(local)) == 3
-    assert _without_runs(on_ray) == _without_runs(local)
+def test_a_local_ray_makes_the_bytes_of_a_local_run(tiny_set, on_ray):
+    assert shard_bytes(on_ray) == shard_bytes(tiny_set)
+    assert len(shard_bytes(tiny_set)) == 3
+    assert manifest_without_runs(on_ray) == manifest_without_runs(tiny_set)
     run = json.loads((on_ray / MANIFEST).read_text())["runs"][-1]
     assert run["ray"] == "local" and run["made"] == 5
     assert not [p for p in on_ray.iterdir() if p.name.startswith(".")]
 
 
-def test_a_ray_run_resumes_and_makes_a_part(local, on_ray, tmp_path, capsys):
+def test_a_ray_run_resumes_and_makes_a_part(tiny_set, on_ray, tmp_path, capsys):
     folder = tmp_path / "killed"
     shutil.copytree(on_ray, folder)
     (folder / shard_name(1)).unlink()  # never written
@@ -116,15 +100,15 @@ def test_a_ray_run_resumes_and_makes_a_part(local, on_ray, tmp_path, capsys):
                  "--ray"]) == 0
     err = capsys.readouterr().err
     assert "as Ray tasks on a local Ray" in err and f"{shard_name(2)} is damaged" in err
-    assert _shard_bytes(folder) == _shard_bytes(local)
-    assert sorted(p.name for p in folder.iterdir()) == sorted(p.name for p in local.iterdir())
+    assert shard_bytes(folder) == shard_bytes(tiny_set)
+    assert sorted(p.name for p in folder.iterdir()) == sorted(p.name for p in tiny_set.iterdir())
     assert json.loads((folder / MANIFEST).read_text())["complete"]
 
     part = tmp_path / "part"
     assert main(["datagen", "--positions", "5", "--seed", "3", "--width", "160", "--height", "90",
                  "--shard-size", "2", "--shard", "1/2", "--out", str(part), "--no-progress",
                  "--ray"]) == 0
-    assert _shard_bytes(part) == {shard_name(1): (local / shard_name(1)).read_bytes()}
+    assert shard_bytes(part) == {shard_name(1): (tiny_set / shard_name(1)).read_bytes()}
     assert json.loads((part / "part_1_of_2.json").read_text())["complete"]
 
 

@@ -14,7 +14,7 @@ from twin.cli import main
 from twin.datagen.manifest import MANIFEST
 from twin.datagen.shards import shard_name
 
-from datagen_sets import error_line
+from datagen_sets import error_line, manifest_without_runs, shard_bytes
 
 pytestmark = pytest.mark.slow
 
@@ -23,29 +23,13 @@ OPTIONS = ["--positions", "5", "--seed", "3", "--width", "160", "--height", "90"
            "--shard-size", "2", "--workers", "0", "--no-progress"]
 
 
-def _without_runs(folder: Path) -> dict:
-    values = json.loads((folder / MANIFEST).read_text())
-    values.pop("runs")
-    return values
-
-
-def _shard_bytes(folder: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted(folder.glob("shard_*.h5"))}
-
-
 def _fail(capsys, *args: str) -> str:
     assert main(["datagen", *args]) == 2
     return error_line(capsys)
 
 
 @pytest.fixture(scope="module")
-def local(tiny_set) -> Path:
-    """TINY made by one local run (the session's)."""
-    return tiny_set
-
-
-@pytest.fixture(scope="module")
-def shared(tmp_path_factory, local) -> Path:
+def shared(tmp_path_factory, tiny_set) -> Path:
     """TINY's two parts, made by two part runs into one folder, not merged (only read)."""
     folder = tmp_path_factory.mktemp("parts") / "shared"
     for part in ("0/2", "1/2"):
@@ -62,7 +46,7 @@ def _copy_part(shared: Path, part: int, to: Path) -> Path:
     return to
 
 
-def test_two_parts_and_a_merge_make_the_local_run(local, shared, tmp_path, capsys):
+def test_two_parts_and_a_merge_make_the_local_run(tiny_set, shared, tmp_path, capsys):
     part0 = json.loads((shared / "part_0_of_2.json").read_text())
     assert part0["part"] == [0, 2] and part0["complete"]
     assert [s["file"] for s in part0["shards"] if "sha256" in s] == [shard_name(0), shard_name(2)]
@@ -73,9 +57,9 @@ def test_two_parts_and_a_merge_make_the_local_run(local, shared, tmp_path, capsy
     capsys.readouterr()
     assert main(["datagen", "merge", str(joined)]) == 0
     assert "5 samples in 3 shards, joined from 2 parts" in capsys.readouterr().out
-    assert _shard_bytes(joined) == _shard_bytes(local)
-    assert _without_runs(joined) == _without_runs(local)
-    assert sorted(p.name for p in joined.iterdir()) == sorted(p.name for p in local.iterdir())
+    assert shard_bytes(joined) == shard_bytes(tiny_set)
+    assert manifest_without_runs(joined) == manifest_without_runs(tiny_set)
+    assert sorted(p.name for p in joined.iterdir()) == sorted(p.name for p in tiny_set.iterdir())
     runs = json.loads((joined / MANIFEST).read_text())["runs"]
     assert [r["part"] for r in runs] == ["0/2", "1/2"] and [r["made"] for r in runs] == [3, 2]
     assert main(["datagen", "inspect", "--verify", str(joined)]) == 0
@@ -84,12 +68,12 @@ def test_two_parts_and_a_merge_make_the_local_run(local, shared, tmp_path, capsy
     a, b = _copy_part(shared, 0, tmp_path / "a"), _copy_part(shared, 1, tmp_path / "b")
     out = tmp_path / "out"
     assert main(["datagen", "merge", str(a), str(b), "--out", str(out)]) == 0
-    assert _shard_bytes(out) == _shard_bytes(local)
-    assert _without_runs(out) == _without_runs(local)
+    assert shard_bytes(out) == shard_bytes(tiny_set)
+    assert manifest_without_runs(out) == manifest_without_runs(tiny_set)
     assert (a / "part_0_of_2.json").exists() and not (a / MANIFEST).exists()
 
 
-def test_a_part_resumes_only_its_own_shards(local, shared, tmp_path, capsys):
+def test_a_part_resumes_only_its_own_shards(tiny_set, shared, tmp_path, capsys):
     folder = tmp_path / "part"
     shutil.copytree(shared, folder)
     (folder / shard_name(2)).unlink()  # killed before its last shard
@@ -102,7 +86,7 @@ def test_a_part_resumes_only_its_own_shards(local, shared, tmp_path, capsys):
     assert main(["datagen", "--shard", "0/2", "--resume", "--out", str(folder), "--workers", "0",
                  "--no-progress"]) == 0
     assert "1 images in 1 of 2 shards still to make" in capsys.readouterr().err
-    assert (folder / shard_name(2)).read_bytes() == (local / shard_name(2)).read_bytes()
+    assert (folder / shard_name(2)).read_bytes() == (tiny_set / shard_name(2)).read_bytes()
     assert not mine.exists() and theirs.read_bytes() == b"part 1 is writing this"
     assert json.loads((folder / "part_0_of_2.json").read_text())["complete"]
 

@@ -24,6 +24,7 @@ seed gives the same episodes, whatever ran before in the process.
 
 from __future__ import annotations
 
+import abc
 import math
 
 import mujoco
@@ -143,9 +144,9 @@ class ChessTask(control.Task):
         yaw = self._facing + float(rng.uniform(-math.pi, math.pi))
         self.rig.scene.data.qpos[self._piece_adr + 3:self._piece_adr + 7] = quat_z(yaw)
 
+    @abc.abstractmethod
     def succeeded(self) -> bool:
-        """Whether the task is done (from the truth)."""
-        raise NotImplementedError
+        """Whether the task is done (from the truth): each task says (the grasp, the move)."""
 
     def evaluate(self, failure: str = "") -> tuple[float, float | None]:
         """Return (reward, discount or None) of the state after an action.
