@@ -35,11 +35,8 @@ from twin.core.transforms import quat_z
 from twin.game.errors import GameError
 from twin.robot.registry import PieceRegistry
 from twin.robot.waypoints import box_drop_xy
-from twin.scenes.builder import TwinScene, piece_body_name
+from twin.scenes.builder import CAPTURE_BOX_WALL, TwinScene, piece_body_name
 from twin.scenes.placement import facing_yaw
-
-#: Height of the capture box's floor, where a set-aside piece stands (m; the builder's wall).
-BOX_FLOOR_Z = 0.005
 
 
 @dataclass(frozen=True)
@@ -201,7 +198,7 @@ def apply_move(scene: TwinScene, executor, registry: PieceRegistry, board: chess
         moved.add(name)
         if step.target is None:
             xy = box_drop_xy(len(registry.captured))
-            set_piece(scene, name, (xy[0], xy[1], BOX_FLOOR_Z), facing_yaw(step.piece, 0.0))
+            set_piece(scene, name, (xy[0], xy[1], CAPTURE_BOX_WALL), facing_yaw(step.piece, 0.0))
             done.set_aside.append(name)
         else:
             offset = imprecision.offset(rng)

@@ -60,6 +60,8 @@ PARKED_GROUP = 4
 #: Where pool pieces are parked: a grid under the table, just above the floor (world, m).
 POOL_PARK_Z = -0.70
 POOL_PARK_SPACING = 0.06
+#: Thickness of the capture box's floor and walls (m): a piece set into the box stands on it.
+CAPTURE_BOX_WALL = 0.005
 
 
 @dataclass
@@ -199,7 +201,7 @@ def _add_board(spec: mujoco.MjSpec, pose: config.BoardPose) -> None:
 
 def _add_capture_box(spec: mujoco.MjSpec) -> None:
     sx, sy, sz = config.CAPTURE_BOX_SIZE
-    wall = 0.005
+    wall = CAPTURE_BOX_WALL
     spec.add_material(name="capture_box", rgba=[0.30, 0.32, 0.36, 1.0], specular=0.2)
     body = spec.worldbody.add_body(name="capture_box", pos=[*config.CAPTURE_BOX_CENTRE, 0.0])
     body.add_geom(name="capture_box_floor", type=mujoco.mjtGeom.mjGEOM_BOX,
