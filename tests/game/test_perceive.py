@@ -4,7 +4,7 @@ import chess
 import pytest
 
 from twin.game.perceive import MAX_RETRIES, perceive, read_placement
-from twin.game.human import set_piece
+from twin.scenes.builder import set_piece_pose
 from twin.perception.legality import Halt, MoveFound, NoChange
 from twin.scenes.builder import build_scene
 
@@ -22,7 +22,7 @@ def test_the_oracle_reads_the_pieces_standing_on_the_board():
     scene = build_scene(fen=fen)
     assert read_placement(scene).board_fen() == chess.Board(fen).board_fen()
     name = next(p.name for p in scene.placements if p.square == chess.G1)
-    set_piece(scene, name, (0.0, 0.6, 0.0), 0.0)  # lifted off the board: no longer seen
+    set_piece_pose(scene.data, name, (0.0, 0.6, 0.0), 0.0)  # lifted off the board: no longer seen
     import mujoco
     mujoco.mj_forward(scene.model, scene.data)
     assert read_placement(scene).piece_at(chess.G1) is None

@@ -23,7 +23,6 @@ import numpy as np
 
 from twin import config
 from twin.core import piece_square_protocol as protocol
-from twin.core.transforms import quat_z
 from twin.datagen.errors import RealSetError
 from twin.datagen.real_domain import REAL_DOMAIN, RECOGNITION_VIEW, RealDomain
 from twin.scenes.sensor import NOISE_MARGIN
@@ -115,18 +114,12 @@ class RealSetRenderer:
                                 "z": self.pose.z}
         return record
 
-    def _set_piece(self, body: str, xy, yaw: float) -> None:
-        joint = self.scene.data.joint(f"{body}_free")
-        joint.qpos[:3] = (xy[0], xy[1], self.pose.z)
-        joint.qpos[3:] = quat_z(yaw)
-        joint.qvel[:] = 0.0
-
     def pose_layout(self, name: str) -> chess.BaseBoard:
         """Put the pieces of a piece-square photo (``img_C{c}_R{r}_r{k}.png``) on the board."""
         import mujoco
 
         from twin.scenes import placement
-        from twin.scenes.builder import piece_body_name
+        from twin.scenes.builder import set_piece_pose
 
         if self.kind != "piece-square":
             raise RealSetError("pose_layout needs a piece-square renderer")
@@ -138,7 +131,7 @@ class RealSetRenderer:
             xy = placement_xy(square, self.pose)
             yaw = placement.facing_yaw(place.piece, self.pose.yaw) + math.radians(
                 protocol.rotation_deg(place.piece, k))
-            self._set_piece(piece_body_name(place.name), xy, yaw)
+            set_piece_pose(self.scene.data, place.name, (xy[0], xy[1], self.pose.z), yaw)
         mujoco.mj_forward(self.scene.model, self.scene.data)
         return board
 

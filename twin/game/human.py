@@ -31,11 +31,10 @@ import numpy as np
 from twin import config
 from twin.board_geometry import board_to_world, square_centre_board, world_to_board
 from twin.core.plan import plan_move
-from twin.core.transforms import quat_z
 from twin.game.errors import GameError
 from twin.robot.registry import PieceRegistry
 from twin.robot.waypoints import box_drop_xy
-from twin.scenes.builder import CAPTURE_BOX_WALL, TwinScene, piece_body_name
+from twin.scenes.builder import CAPTURE_BOX_WALL, TwinScene, set_piece_pose
 from twin.scenes.placement import facing_yaw
 
 
@@ -145,14 +144,6 @@ class HumanMove:
                 "set_aside": self.set_aside}
 
 
-def set_piece(scene: TwinScene, name: str, xyz, yaw: float) -> None:
-    """Put a piece's body at a world position, upright and turned by ``yaw``, at rest."""
-    joint = scene.data.joint(piece_body_name(name) + "_free")
-    joint.qpos[:3] = xyz
-    joint.qpos[3:7] = quat_z(yaw)
-    joint.qvel[:] = 0.0
-
-
 def _on_board(scene: TwinScene, square: chess.Square, offset: np.ndarray) -> np.ndarray:
     pose = scene.config.board_pose
     return board_to_world(square_centre_board(square) + offset, pose)
@@ -177,7 +168,7 @@ def _nudge(scene: TwinScene, registry: PieceRegistry, move: chess.Move, moved: s
     limit = config.SQUARE_SIZE / 2 - 0.012  # the piece's base stays inside its square
     new = np.clip(now + push, -limit, limit)
     yaw = math.atan2(rot[1, 0], rot[0, 0])
-    set_piece(scene, name, _on_board(scene, square, new), yaw)
+    set_piece_pose(scene.data, name, _on_board(scene, square, new), yaw)
     return {name: tuple(float(v) * 1e3 for v in new - now)}
 
 
@@ -198,11 +189,12 @@ def apply_move(scene: TwinScene, executor, registry: PieceRegistry, board: chess
         moved.add(name)
         if step.target is None:
             xy = box_drop_xy(len(registry.captured))
-            set_piece(scene, name, (xy[0], xy[1], CAPTURE_BOX_WALL), facing_yaw(step.piece, 0.0))
+            set_piece_pose(scene.data, name, (xy[0], xy[1], CAPTURE_BOX_WALL),
+                           facing_yaw(step.piece, 0.0))
             done.set_aside.append(name)
         else:
             offset = imprecision.offset(rng)
-            set_piece(scene, name, _on_board(scene, step.target, offset),
+            set_piece_pose(scene.data, name, _on_board(scene, step.target, offset),
                       facing_yaw(step.piece, pose.yaw) + imprecision.yaw(rng))
             done.placed_mm[name] = (float(offset[0]) * 1e3, float(offset[1]) * 1e3)
         registry.apply(step, name)

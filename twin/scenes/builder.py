@@ -138,6 +138,16 @@ def piece_body_name(name: str) -> str:
     return f"piece_{name}"
 
 
+def set_piece_pose(data: mujoco.MjData, name: str, xyz, yaw: float) -> None:
+    """Put a placement's piece at a world position, upright, turned by ``yaw`` about z and at
+    rest (its free joint's position, orientation and velocity); ``mj_forward`` is the caller's,
+    once for all the pieces it moves."""
+    joint = data.joint(f"{piece_body_name(name)}_free")
+    joint.qpos[:3] = xyz
+    joint.qpos[3:7] = quat_z(yaw)
+    joint.qvel[:] = 0.0
+
+
 def _stl_bytes(mesh) -> bytes:
     buf = io.BytesIO()
     mesh.export(buf, file_type="stl")

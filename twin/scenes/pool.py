@@ -12,11 +12,10 @@ import chess
 import mujoco
 
 from twin import config
-from twin.core.transforms import quat_z
 from twin.errors import InvalidFenError
 from twin.scenes import placement as placement_mod
 from twin.scenes.builder import (PARKED_GROUP, PIECE_GROUP, POOL_COUNTS, POOL_PARK_Z, TwinScene,
-                                 piece_body_name, pool_parking)
+                                 piece_body_name, pool_parking, set_piece_pose)
 from twin.scenes.placement import Placement
 
 
@@ -78,9 +77,5 @@ def pose_pool(scene: TwinScene, position: chess.Board | str,
 
 def _set_pool_piece(model: mujoco.MjModel, data: mujoco.MjData, name: str,
                     xyz: tuple[float, float, float], yaw: float, group: int) -> None:
-    body = piece_body_name(name)
-    joint = data.joint(f"{body}_free")
-    joint.qpos[:3] = xyz
-    joint.qpos[3:] = quat_z(yaw)
-    joint.qvel[:] = 0.0
-    model.geom(f"{body}_visual").group[0] = group
+    set_piece_pose(data, name, xyz, yaw)
+    model.geom(f"{piece_body_name(name)}_visual").group[0] = group
