@@ -39,6 +39,7 @@ SUBCOMMAND_MODULES = (
     "twin.game.commands",
     "twin.datagen.commands",
     "twin.train.commands",
+    "twin.train.ship_commands",
 )
 
 

@@ -212,7 +212,9 @@ def _register_recognize(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--corners", metavar="JSON", default=None,
                    help="labelled playing-area corners a1, h1, h8, a8 in pixels (a JSON list of "
                    "four [x, y]), instead of localizing the board")
-    p.add_argument("--models", required=True, metavar="DIR", help=MODELS_HELP)
+    p.add_argument("--models", default=None, metavar="DIR",
+                   help=MODELS_HELP + " (default: the classifiers shipped with the package; "
+                   "twin models info shows their card)")
     p.add_argument("--previous-fen", default=None, metavar="FEN",
                    help="the last known position: find the move that explains the change")
     p.add_argument("--turn", choices=("w", "b"), default=None,
@@ -308,8 +310,11 @@ def _cmd_recognize(args: argparse.Namespace) -> int:
     _check_recognize_arguments(args)
     from pathlib import Path
 
-    if not Path(args.models).is_dir():
+    from twin.perception.shipped import resolve_models
+
+    if args.models is not None and not Path(args.models).is_dir():
         raise TwinError(f"models folder not found: {args.models} ({MODELS_HELP})")
+    args.models = resolve_models(args.models)
     previous = None
     if args.previous_fen is not None:
         from twin.scenes.placement import parse_fen

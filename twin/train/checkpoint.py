@@ -20,10 +20,14 @@ from twin.perception import network_input
 from twin.perception.classifier import FORMAT, FORMAT_VERSION, META_FILE, MODEL_FILE
 from twin.perception.tasks import crop_geometry, get_task
 
-__all__ = ["save_checkpoint"]
+__all__ = ["STORED_DTYPES", "save_checkpoint"]
+
+#: How the weights may be stored.
+STORED_DTYPES = {"float32": torch.float32, "float16": torch.float16}
 
 
-def save_checkpoint(folder: str | os.PathLike, model: nn.Module, meta: dict) -> Path:
+def save_checkpoint(folder: str | os.PathLike, model: nn.Module, meta: dict,
+                    weights_dtype: str = "float32") -> Path:
     """Write a checkpoint folder (created if needed).
 
     Args:
@@ -31,6 +35,9 @@ def save_checkpoint(folder: str | os.PathLike, model: nn.Module, meta: dict) -> 
         model: The model (its state dict is saved, moved to the CPU).
         meta: ``task``, ``arch``, ``input_hw`` and anything else to record (training settings,
             metrics); format, classes, crop geometry and normalization are filled in.
+        weights_dtype: ``"float32"``, or ``"float16"`` to store the floating-point tensors at
+            half the size (loading casts them back into the float32 network); integer
+            buffers are kept as they are. Recorded as ``weights_dtype``.
 
     Returns:
         The folder.
@@ -49,7 +56,12 @@ def save_checkpoint(folder: str | os.PathLike, model: nn.Module, meta: dict) -> 
         **meta,
     }
     full["input_hw"] = [int(v) for v in full["input_hw"]]
-    state = {k: v.detach().cpu() for k, v in model.state_dict().items()}
+    if weights_dtype not in STORED_DTYPES:
+        raise ValueError(f"weights_dtype must be one of {tuple(STORED_DTYPES)}, got {weights_dtype!r}")
+    full["weights_dtype"] = weights_dtype
+    dtype = STORED_DTYPES[weights_dtype]
+    state = {k: (v.detach().cpu().to(dtype) if v.is_floating_point() else v.detach().cpu())
+             for k, v in model.state_dict().items()}
     weights = write_atomic(folder / MODEL_FILE, lambda tmp: torch.save(state, tmp))
     full["model_sha256"] = sha256_file(weights)
     write_json_atomic(folder / META_FILE, full, sort_keys=True)

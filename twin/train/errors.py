@@ -15,3 +15,7 @@ class TrainingDivergedError(TwinError, ArithmeticError):
 class TrainOptionError(TwinError, ValueError):
     """Options of ``twin train`` that cannot make a run: a required one missing, a run already in
     the output folder, nothing to resume, or a resumed run given a setting other than its own."""
+
+
+class ExportError(TwinError, ValueError):
+    """A ``twin models export`` that cannot be made: an output folder inside the runs it reads."""
