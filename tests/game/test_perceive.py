@@ -13,8 +13,8 @@ START = chess.Board()
 
 def _reader(*placements):
     """A reader that sees the given placements in turn (the last one from then on)."""
-    boards = [chess.BaseBoard(p) for p in placements]
-    return lambda attempt: boards[min(attempt, len(boards) - 1)]
+    boards = [None if p is None else chess.BaseBoard(p) for p in placements]
+    return lambda attempt, previous=None: boards[min(attempt, len(boards) - 1)]
 
 
 def test_the_oracle_reads_the_pieces_standing_on_the_board():
@@ -64,3 +64,22 @@ def test_a_change_no_single_move_explains_halts(moves):
     seen = perceive(START, _reader(board.board_fen()))
     assert isinstance(seen.outcome, Halt) and len(seen.outcome.differing_squares) == 4
     assert seen.to_dict()["halt_reason"] == seen.outcome.reason
+
+
+def test_an_unsure_reading_is_read_again_and_halts_when_none_is_sure():
+    after = START.copy()
+    after.push_uci("e2e4")
+    seen = perceive(START, _reader(None, after.board_fen()))
+    assert isinstance(seen.outcome, MoveFound) and seen.outcome.move.uci() == "e2e4"
+    assert seen.retries == 1 and seen.retry_reasons == [["the reading was unsure"]]
+
+    class Unsure:
+        last = {"successor": {"reason": "the board does not say clearly which: e4 or d4"}}
+
+        def __call__(self, attempt, previous=None):
+            assert previous is START  # the reader is given the robot's own last position
+            return None
+
+    seen = perceive(START, Unsure())
+    assert isinstance(seen.outcome, Halt) and seen.readings == MAX_RETRIES + 1
+    assert "no reading was sure" in seen.outcome.reason and "e4 or d4" in seen.outcome.reason

@@ -92,14 +92,31 @@ class Perception:
         return data
 
 
-def perceive(previous: chess.Board, read: Callable[[int], chess.BaseBoard],
+def perceive(previous: chess.Board,
+             read: Callable[[int, chess.Board | None], chess.BaseBoard | None],
              max_retries: int = MAX_RETRIES) -> Perception:
-    """Read the board (``read(attempt)``, attempt 0, 1, ...) and check it against ``previous``."""
+    """Read the board (``read(attempt, previous)``, attempt 0, 1, ...) and check it against
+    ``previous``.
+
+    A reader may use ``previous`` (the robot's own last position) to choose among the positions
+    one move can reach (:mod:`twin.perception.successor`); it returns None when its image does
+    not say clearly which, and that reading is retried like one that step 1 rejects.
+    """
     start = wallclock.perf_counter()
     reasons: list[list[str]] = []
     attempt = 0
     while True:
-        placement = read(attempt)
+        placement = read(attempt, previous)
+        if placement is None:  # the reader could not tell which position the board shows
+            reason = (getattr(read, "last", None) or {}).get("successor", {}).get(
+                "reason", "the reading was unsure")
+            reasons.append([reason])
+            if attempt >= max_retries:
+                outcome = Halt(f"no reading was sure after {attempt + 1} readings: {reason}", ())
+                text = ""
+                break
+            attempt += 1
+            continue
         text = placement.board_fen()
         if text == previous.board_fen():
             outcome: MoveFound | NoChange | Halt = NoChange()
@@ -118,6 +135,6 @@ def perceive(previous: chess.Board, read: Callable[[int], chess.BaseBoard],
     return Perception(outcome, text, attempt + 1, reasons, wallclock.perf_counter() - start)
 
 
-def oracle_reader(scene: TwinScene) -> Callable[[int], chess.BaseBoard]:
+def oracle_reader(scene: TwinScene) -> Callable[[int, chess.Board | None], chess.BaseBoard]:
     """Return the oracle's reader: the same truth at every attempt."""
-    return lambda attempt: read_placement(scene)
+    return lambda attempt, previous=None: read_placement(scene)

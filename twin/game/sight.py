@@ -39,6 +39,8 @@ class ModelsReader:
         size: Capture size (width, height).
         rng: The sensor noise's generator.
         decode: The recognizer's decoder (``valid``: the most probable reachable placement).
+        use_game: Read a position one move can reach when the last one is given (the default);
+            False reads the decoder's placement whatever the game (the check alone judges it).
 
     Raises:
         twin.perception.errors.CheckpointError: A missing or corrupt checkpoint.
@@ -46,11 +48,13 @@ class ModelsReader:
 
     def __init__(self, scene: TwinScene, models_dir: str | os.PathLike,
                  board_pose: config.BoardPose, size: tuple[int, int] = CAPTURE_SIZE,
-                 rng: np.random.Generator | None = None, decode: str = "valid") -> None:
+                 rng: np.random.Generator | None = None, decode: str = "valid",
+                 use_game: bool = True) -> None:
         from twin.perception.recognize import Recognizer
         from twin.scenes.render import SceneRenderer
 
         self.recognizer = Recognizer(models_dir, device="cpu", decode=decode)
+        self.use_game = use_game
         self.scene = scene
         self.board_pose = board_pose
         self.size = size
@@ -77,16 +81,29 @@ class ModelsReader:
         K = intrinsics(self.scene, view, width, height).matrix()
         return image, K, extrinsics(self.scene, view)
 
-    def __call__(self, attempt: int) -> chess.BaseBoard:
-        """Read the board at the given attempt (0: ready view; see :data:`READINGS`)."""
+    def __call__(self, attempt: int, previous: chess.Board | None = None
+                 ) -> chess.BaseBoard | None:
+        """Read the board at the given attempt (0: ready view; see :data:`READINGS`).
+
+        Without ``previous`` the placement is the decoder's. With it (the robot's own last
+        position), the reading is the position among ``previous`` and its legal successors
+        that the image shows (:func:`twin.perception.successor.read_successor`), or None when
+        the image does not say clearly which (``self.last["successor"]`` says why).
+        """
         from twin.perception.projection import project_board
+        from twin.perception.successor import read_successor
 
         view, factor = READINGS[min(attempt, len(READINGS) - 1)]
         image, K, T = self.capture(view, factor)
         reading = self.recognizer.read(image, project_board(self.board_pose, K, T))
         self.last = {"view": view, "exposure_factor": factor,
+                     "decoded": reading.recognition.placement_fen,
                      "seconds": {k: round(v, 4) for k, v in reading.seconds.items()}}
-        return chess.BaseBoard(reading.recognition.placement_fen)
+        if previous is None or not self.use_game:
+            return chess.BaseBoard(reading.recognition.placement_fen)
+        decision = read_successor(reading.occupancy, reading.pieces, reading.classes, previous)
+        self.last["successor"] = decision.to_dict()
+        return chess.BaseBoard(decision.best.board.board_fen()) if decision.sure else None
 
     def close(self) -> None:
         self.renderer.close()

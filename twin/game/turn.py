@@ -38,12 +38,14 @@ class Table:
         registry: Which body stands where (the scene's bookkeeping, kept by both hands).
         world: The robot's belief it plans its motion from.
         engine: The robot's engine.
-        read: The robot's perception: ``read(attempt)`` -> the placement it sees.
+        read: The robot's perception: ``read(attempt, previous)`` -> the placement it sees
+            (None: unsure; see :func:`twin.game.perceive.perceive`).
         human: The simulated human (None when the robot plays both sides).
         explainer: Explains the robot's moves (``explain(prompt_dict) -> str``).
         depth: The robot's search depth (None: the engine's default).
         gestures: Whether the robot gestures after the human's moves.
         truth: The oracle's reader, which scores what ``read`` saw (None: ``read`` is it).
+        speaker: Speaks each explanation (:class:`twin.game.speech.Speaker`; None: text only).
     """
 
     runner: object
@@ -56,6 +58,7 @@ class Table:
     depth: int | None = None
     gestures: bool = True
     truth: object = None
+    speaker: object = None
 
 
 def _base(ply: int, board: chess.Board, side_kind: str) -> dict:
@@ -138,11 +141,16 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
                  error=report.error)
     record["move"] = facts
     record["explanation"] = text
+    if text and table.speaker is not None:
+        record["speech"] = {"sentences": table.speaker.say(text),
+                            "wav": [p.name for p in table.speaker.flush()]}
     expected = board.copy(stack=False)
     expected.push(move)
-    look = wallclock.perf_counter()
-    seen = table.read(0).board_fen()
-    look = wallclock.perf_counter() - look
+    # The fresh look: which position one move from the robot's own can the board show?
+    check = perceive(board, table.read)
+    seen = check.recognized
+    record["verification_look"] = check.to_dict()
+    look = check.seconds
     true = (table.truth or table.read)(0).board_fen()
     record["true_placement"] = true
     record["recognized_placement"] = seen
@@ -154,8 +162,9 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     if not report.success:
         halted = f"the robot's move {report.code} failed: {report.error}"
     elif not record["verified"]:
-        halted = (f"the board reads {seen} after the robot's move, not "
-                  f"{expected.board_fen()}")
+        halted = (f"the board reads {seen or 'nothing sure'} after the robot's move, not "
+                  f"{expected.board_fen()}"
+                  + (f" ({check.outcome.reason})" if isinstance(check.outcome, Halt) else ""))
     if halted:
         record["halt"] = halted
     else:

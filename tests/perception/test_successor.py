@@ -1,0 +1,72 @@
+"""Reading a board in a game (twin.perception.successor): the position one move can reach."""
+
+from __future__ import annotations
+
+import chess
+import numpy as np
+
+from twin.core.piece_classes import PIECE_CLASSES
+from twin.perception.successor import read_successor
+
+
+def _probabilities(placement: chess.BaseBoard, sure: float = 0.995):
+    """Classifier outputs that read ``placement``, each square ``sure`` of itself."""
+    occ = np.full(64, 1 - sure)
+    pieces = np.zeros((64, 12))
+    for sq, piece in placement.piece_map().items():
+        occ[sq] = sure
+        pieces[sq] = (1 - sure) / 11
+        pieces[sq, PIECE_CLASSES.index(piece.symbol())] = sure
+    return occ, pieces
+
+
+def _after(board: chess.Board, *ucis: str) -> chess.Board:
+    board = board.copy()
+    for uci in ucis:
+        board.push_uci(uci)
+    return board
+
+
+def test_the_move_played_is_read_and_a_misread_piece_type_does_not_change_it():
+    start = chess.Board()
+    occ, pieces = _probabilities(_after(start, "g1f3"))
+    # The knight on f3 looks like a bishop to the piece classifier: the squares still say
+    # which move was played (g1 emptied, f3 filled), and a bishop could not have got there.
+    pieces[chess.F3] = 0
+    pieces[chess.F3, PIECE_CLASSES.index("B")] = 0.9
+    pieces[chess.F3, PIECE_CLASSES.index("N")] = 0.1
+    got = read_successor(occ, pieces, PIECE_CLASSES, start)
+    assert got.sure and got.best.move == chess.Move.from_uci("g1f3")
+    assert got.runner_up is not None and got.margin > 10
+    assert got.to_dict()["best"] == "g1f3"
+
+
+def test_nothing_moved_is_a_candidate():
+    board = _after(chess.Board(), "e2e4")
+    got = read_successor(*_probabilities(board), PIECE_CLASSES, board)
+    assert got.sure and got.best.move is None and got.to_dict()["best"] == "no change"
+    got = read_successor(*_probabilities(board), PIECE_CLASSES, board, include_previous=False)
+    assert not got.sure and "contradicts" in got.reason
+
+
+def test_two_moves_on_the_board_contradict_every_candidate():
+    start = chess.Board()
+    got = read_successor(*_probabilities(_after(start, "e2e4", "e7e5")), PIECE_CLASSES, start)
+    assert not got.sure
+    assert "contradicts every position one move can reach" in got.reason
+    assert got.best.worst_gap > 4.6
+
+
+def test_a_promotion_the_pieces_do_not_tell_apart_is_unsure():
+    board = chess.Board("8/4P3/8/8/8/8/k7/4K3 w - - 0 1")
+    occ, pieces = _probabilities(_after(board, "e7e8q"))
+    pieces[chess.E8] = 0
+    pieces[chess.E8, PIECE_CLASSES.index("Q")] = 0.5
+    pieces[chess.E8, PIECE_CLASSES.index("N")] = 0.5
+    got = read_successor(occ, pieces, PIECE_CLASSES, board)
+    assert not got.sure and "does not say clearly which" in got.reason
+    assert {got.best.move.uci(), got.runner_up.move.uci()} == {"e7e8q", "e7e8n"}
+    pieces[chess.E8, PIECE_CLASSES.index("Q")] = 0.999
+    pieces[chess.E8, PIECE_CLASSES.index("N")] = 0.001
+    got = read_successor(occ, pieces, PIECE_CLASSES, board)
+    assert got.sure and got.best.move.uci() == "e7e8q"

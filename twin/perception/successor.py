@@ -1,0 +1,146 @@
+"""Reading a board in a game: which position, of those one move can reach, the image shows.
+
+In a game the robot knows the position before the move: the one it recognized (and checked) at
+the last turn, never the simulator's truth. What the board can show next is that position or
+one of its legal successors. :func:`read_successor` scores every candidate under the
+classifiers' two-stage model (:func:`twin.perception.decode.label_log_likelihoods`: ``log(1 -
+p_occ)`` for an empty square, ``log(p_occ) + log(p_piece)`` for a piece) and accepts the most
+probable one only when
+
+* the image does not contradict it anywhere: on no square does the best label beat the
+  candidate's by more than ``max_square_gap`` (natural log; 4.6 means the classifiers would be
+  about 99 % sure of something else there), and
+* no other candidate comes close: the runner-up is at least ``min_margin`` less likely.
+
+Otherwise the reading is *unsure*, with the reason; the game reads again (another view, another
+exposure) and halts when no reading is sure. A board that no single legal move explains (two
+moves, a piece knocked over) shows as a large gap on the squares concerned, so the check of
+:mod:`twin.perception.legality` keeps its meaning: the decoder only chooses among the positions
+the check would accept, and refuses to choose when the image does not say clearly which.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import chess
+import numpy as np
+
+from twin.perception.decode import label_log_likelihoods
+from twin.perception.fen import class_to_piece
+
+__all__ = ["MAX_SQUARE_GAP", "MIN_MARGIN", "Candidate", "SuccessorReading", "read_successor"]
+
+#: A candidate is contradicted where another label is this much more likely (natural log).
+MAX_SQUARE_GAP = 4.6
+#: The runner-up must be at least this much less likely than the best (natural log).
+MIN_MARGIN = 4.6
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One position the board may show.
+
+    Attributes:
+        move: The legal move that leads to it (None: the previous position, nothing moved).
+        board: The position.
+        log_likelihood: Its log-likelihood under the classifiers.
+        worst_gap: The largest, over the squares, of the best label's log-likelihood less the
+            candidate's (0: every square reads as the candidate has it).
+        worst_square: Where that gap is.
+    """
+
+    move: chess.Move | None
+    board: chess.Board
+    log_likelihood: float
+    worst_gap: float
+    worst_square: chess.Square
+
+
+@dataclass(frozen=True)
+class SuccessorReading:
+    """The decision of :func:`read_successor`.
+
+    Attributes:
+        sure: Whether ``best`` is accepted.
+        best: The most probable candidate.
+        runner_up: The next one (None when there is a single candidate).
+        reason: Why the reading is unsure (empty when sure).
+    """
+
+    sure: bool
+    best: Candidate
+    runner_up: Candidate | None
+    reason: str = ""
+
+    @property
+    def margin(self) -> float:
+        return (float("inf") if self.runner_up is None
+                else self.best.log_likelihood - self.runner_up.log_likelihood)
+
+    def to_dict(self) -> dict:
+        def name(c: Candidate | None):
+            if c is None:
+                return None
+            return "no change" if c.move is None else c.move.uci()
+        return {"sure": self.sure, "best": name(self.best), "runner_up": name(self.runner_up),
+                "margin": None if self.runner_up is None else round(self.margin, 2),
+                "worst_gap": round(self.best.worst_gap, 2),
+                "worst_square": chess.square_name(self.best.worst_square), "reason": self.reason}
+
+
+def _labels(board: chess.BaseBoard, column: dict[chess.Piece, int]) -> np.ndarray:
+    labels = np.zeros(64, np.int64)
+    for sq, piece in board.piece_map().items():
+        labels[sq] = column[piece]
+    return labels
+
+
+def read_successor(occupancy: np.ndarray, pieces: np.ndarray, classes: Sequence[str],
+                   previous: chess.Board, *, include_previous: bool = True,
+                   max_square_gap: float = MAX_SQUARE_GAP,
+                   min_margin: float = MIN_MARGIN) -> SuccessorReading:
+    """Choose the position the image shows among ``previous`` and its legal successors.
+
+    Args:
+        occupancy: (64,) occupancy probabilities.
+        pieces: (64, 12) piece probabilities (zero rows on squares the piece classifier did
+            not see: a piece there is as unlikely as a probability of 1e-9 makes it).
+        classes: The piece classes of ``pieces``' columns.
+        previous: The position before the move (the robot's own, checked, reading).
+        include_previous: Whether "nothing moved" is a candidate.
+    """
+    ll = label_log_likelihoods(np.asarray(occupancy, float), np.asarray(pieces, float))
+    best_label = ll.max(axis=1)
+    column = {class_to_piece(c): 1 + i for i, c in enumerate(classes)}
+    rows = np.arange(64)
+    candidates: list[Candidate] = []
+    moves: list[chess.Move | None] = [None] if include_previous else []
+    moves += list(previous.legal_moves)
+    for move in moves:
+        board = previous.copy(stack=False)
+        if move is not None:
+            board.push(move)
+        per_square = ll[rows, _labels(board, column)]
+        gaps = best_label - per_square
+        worst = int(np.argmax(gaps))
+        candidates.append(Candidate(move, board, float(per_square.sum()), float(gaps[worst]), worst))
+    candidates.sort(key=lambda c: -c.log_likelihood)
+    best = candidates[0]
+    runner_up = candidates[1] if len(candidates) > 1 else None
+    reading = SuccessorReading(True, best, runner_up)
+    if best.worst_gap > max_square_gap:
+        what = "no change" if best.move is None else previous.san(best.move)
+        return SuccessorReading(False, best, runner_up,
+                                f"the board contradicts every position one move can reach: the "
+                                f"likeliest, {what}, is contradicted on "
+                                f"{chess.square_name(best.worst_square)} (log gap "
+                                f"{best.worst_gap:.1f})")
+    if reading.margin < min_margin:
+        def name(c):
+            return "no change" if c.move is None else previous.san(c.move)
+        return SuccessorReading(False, best, runner_up,
+                                f"the board does not say clearly which: {name(best)} or "
+                                f"{name(runner_up)} (log margin {reading.margin:.1f})")
+    return reading
