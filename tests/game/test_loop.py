@@ -42,7 +42,8 @@ class TwoMoves:
 
 def _settings(fen, plies, **kw):
     return GameSettings(fen=fen, plies=plies, depth=kw.pop("depth", 2), belief="truth",
-                        gestures=kw.pop("gestures", False), **kw)
+                        gestures=kw.pop("gestures", False),
+                        perception=kw.pop("perception", "oracle"), **kw)
 
 
 def _log(out):
@@ -72,12 +73,26 @@ def test_the_robot_captures_and_the_human_castles(tmp_path):
     assert timing["execution_sim_s"] > 1.0 and timing["search_s"] >= 0.0
 
 
-def test_the_robot_promotes_with_a_reserve_piece(tmp_path):
-    summary = play(_settings("6k1/4P3/6K1/8/8/8/8/8 w - - 0 1", 1), tmp_path)  # e8=Q#
-    (record,) = _log(tmp_path)
+def test_the_robot_promotes_with_a_reserve_piece_and_says_so(tmp_path, monkeypatch):
+    from twin.game import speech
+
+    espeak = tmp_path / "espeak-ng"  # stands in for espeak-ng: "-w FILE TEXT" writes TEXT
+    espeak.write_text('#!/bin/sh\nprintf "%s" "$3" > "$2"\n')
+    espeak.chmod(0o755)
+    which = speech.shutil.which
+    monkeypatch.setattr(speech.shutil, "which",
+                        lambda name, **kw: str(espeak) if name == "espeak-ng" else which(name, **kw))
+    out = tmp_path / "game"
+    summary = play(_settings("6k1/4P3/6K1/8/8/8/8/8 w - - 0 1", 1, speak=True), out)  # e8=Q#
+    (record,) = _log(out)
     assert record["move"]["kind"] == "promotion" and record["move"]["uci"].startswith("e7e8")
     assert record["verified"] and summary["promotions"] == 1
     assert [s["executed_as"] for s in record["move"]["steps"]][-1] == "place_reserve"
+    assert record["verification_look"]["outcome"] == "MoveFound"
+    spoken = record["speech"]
+    assert spoken["sentences"] and len(spoken["wav"]) == len(spoken["sentences"])
+    texts = [(out / "speech" / name).read_text() for name in spoken["wav"]]
+    assert texts == spoken["sentences"] and " ".join(texts) == record["explanation"].strip()
 
 
 @pytest.mark.parametrize("fen, uci, kind", [
@@ -123,7 +138,7 @@ def test_a_folder_holding_a_game_needs_resume(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_models_turn_reads_the_camera_and_halts_on_what_it_cannot_explain(tmp_path):
+def test_a_models_turn_reads_the_camera_and_halts_on_what_it_cannot_explain(tmp_path, monkeypatch):
     # Untrained classifiers read nonsense from a small capture of the ready view: the check
     # must catch it (a halt with the squares that differ), never let it through as a move.
     import torch
@@ -145,7 +160,12 @@ def test_a_models_turn_reads_the_camera_and_halts_on_what_it_cannot_explain(tmp_
     assert record["recognized_placement"] != record["true_placement"]
     assert perception["outcome"] == "Halt" and summary["halted"] == record["halt"]
     assert summary["undetected_perception_errors"] == 0 and summary["perception"] == "models"
-    with pytest.raises(GameError, match="--models"):
+
+    from twin.perception import shipped
+    from twin.perception.errors import CheckpointError
+
+    monkeypatch.setattr(shipped, "SHIPPED_DIR", tmp_path / "no_weights")  # a stripped install
+    with pytest.raises(CheckpointError, match="no shipped .* weights.*--models DIR"):
         play(_settings("startpos", 1, perception="models"), tmp_path / "other")
 
 

@@ -47,6 +47,7 @@ def test_the_contract_runs_with_every_other_option_at_its_default(tmp_path, caps
 def test_a_killed_game_resumes_from_its_last_completed_ply(tmp_path):
     out = tmp_path / "game"
     argv = ["play", "--white", "human", "--black", "robot", "--depth", "1", "--belief", "truth",
+            "--perception", "oracle",
             "--plies", "2", "--seed", "7", "--out", str(out)]
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     proc = subprocess.Popen([sys.executable, "-m", "twin.cli", *argv], env=env,

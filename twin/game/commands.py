@@ -1,7 +1,7 @@
 """``twin play``: a game between the simulated robot and the simulated human, in physics.
 
 ``twin play [--white robot|human] [--black robot|human] [--engine PATH] [--depth D]
-[--human-elo E] [--replay PGN [--game N]] [--plies N] [--perception oracle|models
+[--human-elo E] [--replay PGN [--game N]] [--plies N] [--perception models|oracle
 [--models DIR]] [--fen FEN]
 [--seed S] [--video MP4] --out DIR [--resume] [--json]`` plays the game with
 :func:`twin.game.loop.play` and writes ``game.pgn``, ``log.jsonl``, ``summary.json``,
@@ -10,9 +10,9 @@ the scene is built, and a missing engine is found before too; a bad one is one
 ``twin: error:`` line (exit status 2). A game that halted (the robot could not explain what it
 saw, or a move failed in physics) exits with status 1 and says why.
 
-``--perception models --models DIR`` reads the board through the robot's camera and trained
-classifiers (:mod:`twin.game.sight`); ``oracle``, the simulator's truth, stays the default while
-no trained classifiers ship with the twin (the issue makes ``models`` the default).
+``--perception models`` (the default) reads the board through the robot's camera and the
+trained classifiers (:mod:`twin.game.sight`): those shipped with the package, or ``--models
+DIR``; ``oracle`` reads the simulator's truth (fast runs and tests), checked all the same.
 """
 
 from __future__ import annotations
@@ -51,6 +51,7 @@ def settings_from(args: argparse.Namespace):
         game=args.game, plies=args.plies, perception=args.perception, models=args.models,
         capture_size=_size(args.capture_size), seed=args.seed,
         belief=args.belief, speed=parse_speed(args.speed), gestures=not args.no_gestures,
+        speak=args.speak,
         video=args.video, llm_endpoint=args.llm_endpoint, llm_key=args.llm_key,
         llm_model=args.llm_model, panda=args.panda)
     settings.check()
@@ -114,14 +115,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                       help="which game of --replay (1-based, default 1)")
     play.add_argument("--plies", type=positive_int, default=None,
                       help="stop after this many plies in all (default: play to the end)")
-    play.add_argument("--perception", choices=PERCEPTION_CHOICES, default="oracle",
-                      help="how the robot reads the board: oracle (the simulator's truth, "
-                           "checked all the same; the default while no trained classifiers "
-                           "ship with the twin) or models (its hand camera's captures through "
-                           "the sensor model and the classifiers of --models)")
+    play.add_argument("--perception", choices=PERCEPTION_CHOICES, default="models",
+                      help="how the robot reads the board: models (the default: its hand "
+                           "camera's captures through the sensor model and the classifiers) or "
+                           "oracle (the simulator's truth, checked all the same; for fast runs "
+                           "and tests)")
     play.add_argument("--models", metavar="DIR", default=None,
                       help="the classifiers of --perception models: DIR/occupancy and "
-                           "DIR/piece checkpoints (twin train's output)")
+                           "DIR/piece checkpoints (twin train's output; default: the "
+                           "classifiers shipped with the package)")
     play.add_argument("--capture-size", metavar="WxH", default=None,
                       help="size of the captures of --perception models (default: the ZED2's "
                            "1920x1080)")
@@ -135,6 +137,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                            f"robot's {config.SPEED_SCALE})")
     play.add_argument("--no-gestures", action="store_true",
                       help="do not gesture after the human's moves")
+    play.add_argument("--speak", action="store_true",
+                      help="speak each explanation, a WAV file per sentence in OUT/speech "
+                           "(espeak-ng, when installed; else the text only, and a note)")
     play.add_argument("--seed", type=non_negative_int, default=0,
                       help="seed of the human's imprecision and the localization (default 0)")
     play.add_argument("--video", metavar="MP4", default=None,

@@ -30,6 +30,8 @@ from twin.game.record import TIMING, GameRecord, summarize, timing_chart
 
 SIDES = ("robot", "human")
 PERCEPTIONS = ("oracle", "models")
+#: The folder of the spoken explanations (``--speak``), inside the game's.
+SPEECH = "speech"
 
 
 @dataclass
@@ -46,13 +48,14 @@ class GameSettings:
     replay: str | None = None
     game: int | None = None
     plies: int | None = None
-    perception: str = "oracle"
+    perception: str = "models"
     models: str | None = None
     capture_size: tuple[int, int] | None = None
     seed: int = 0
     belief: str = "localized"
     speed: float = config.SPEED_SCALE
     gestures: bool = True
+    speak: bool = False
     video: str | None = None
     llm_endpoint: str | None = None
     llm_key: str | None = None
@@ -76,12 +79,12 @@ class GameSettings:
             raise GameError(f"--perception must be one of {', '.join(PERCEPTIONS)}, "
                             f"got {self.perception!r}")
         if self.perception == "models":
-            if self.models is None:
-                raise GameError("--perception models needs --models DIR (the classifiers)")
             from twin.perception.recognize import find_checkpoint
+            from twin.perception.shipped import resolve_models
 
+            folder = resolve_models(self.models)  # None: the shipped classifiers
             for task in ("occupancy", "piece"):
-                find_checkpoint(self.models, task)
+                find_checkpoint(folder, task)
         elif self.models is not None:
             raise GameError("--models belongs to --perception models")
 
@@ -200,14 +203,22 @@ def play(settings: GameSettings, out: str | Path, resume: bool = False, human=No
         read = oracle_reader(runner.scene)
         if settings.perception == "models":
             from twin.game.sight import CAPTURE_SIZE, ModelsReader
+            from twin.perception.shipped import resolve_models
 
-            read = ModelsReader(runner.scene, settings.models, world.board_pose,
+            read = ModelsReader(runner.scene, resolve_models(settings.models), world.board_pose,
                                 settings.capture_size or CAPTURE_SIZE,
                                 np.random.default_rng([settings.seed, 0x5EE]))
             stack.callback(read.close)
+        speaker = None
+        if settings.speak:
+            from twin.game.speech import Speaker
+
+            speaker = Speaker(Path(out) / SPEECH)
+            if speaker.note:
+                print(f"play: {speaker.note}", flush=True)
         table = Table(runner, PieceRegistry.from_scene(runner.scene), world, engine, read,
                       human, _explainer(settings), settings.depth, settings.gestures,
-                      truth=oracle_reader(runner.scene))
+                      truth=oracle_reader(runner.scene), speaker=speaker)
         while not board.is_game_over(claim_draw=True):
             if settings.plies is not None and len(record.records) >= settings.plies:
                 break
