@@ -30,7 +30,8 @@ SUMMARY = "summary.json"
 EXPLANATIONS = "explanations.txt"
 TIMING = "timing.png"
 #: Settings a resumed game must share with the one it continues.
-RESUME_KEYS = ("fen", "white", "black", "seed", "perception", "replay", "game")
+RESUME_KEYS = ("fen", "white", "black", "seed", "perception", "models", "capture_size", "replay",
+               "game", "depth", "human_elo", "human_depth", "belief", "speed")
 #: The real robot's game (SPEC, "Measured on the real robot"), beside the twin's mix.
 PAPER_MIX = {"robot_moves": 49, "captures": 7, "hops": 6, "castling": 1, "slides": 35,
              "robot_move_s": 7.33, "capture_move_s": 6.24}
@@ -52,8 +53,9 @@ class GameRecord:
             if not path.is_file():
                 raise GameError(f"--resume: {self.out} holds no game to resume (no {SETTINGS})")
             saved = json.loads(path.read_text())
+            given = json.loads(json.dumps(settings))  # as saved: tuples become lists
             for key in RESUME_KEYS:
-                if saved.get(key) != settings.get(key):
+                if saved.get(key) != given.get(key):
                     raise GameError(f"--resume: the game in {self.out} was started with "
                                     f"{key}={saved.get(key)!r}, not {settings.get(key)!r}")
             self.records = self._read_log()
