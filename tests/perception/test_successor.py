@@ -70,3 +70,17 @@ def test_a_promotion_the_pieces_do_not_tell_apart_is_unsure():
     pieces[chess.E8, PIECE_CLASSES.index("N")] = 0.001
     got = read_successor(occ, pieces, PIECE_CLASSES, board)
     assert got.sure and got.best.move.uci() == "e7e8q"
+
+
+def test_a_piece_misread_where_nothing_moved_is_no_contradiction():
+    # The d1 queen is read, surely, as a king: the robot knows what stands on d1, and no
+    # candidate moves it, so the move is still read; a sure *empty* d1 would contradict.
+    start = chess.Board()
+    occ, pieces = _probabilities(_after(start, "e2e4"))
+    pieces[chess.D1] = 0
+    pieces[chess.D1, PIECE_CLASSES.index("K")] = 1.0
+    got = read_successor(occ, pieces, PIECE_CLASSES, start)
+    assert got.sure and got.best.move.uci() == "e2e4"
+    occ[chess.D1] = 0.001
+    got = read_successor(occ, pieces, PIECE_CLASSES, start)
+    assert not got.sure and got.best.worst_square == chess.D1

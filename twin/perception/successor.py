@@ -7,9 +7,12 @@ classifiers' two-stage model (:func:`twin.perception.decode.label_log_likelihood
 p_occ)`` for an empty square, ``log(p_occ) + log(p_piece)`` for a piece) and accepts the most
 probable one only when
 
-* the image does not contradict it anywhere: on no square does the best label beat the
-  candidate's by more than ``max_square_gap`` (natural log; 4.6 means the classifiers would be
-  about 99 % sure of something else there), and
+* the image does not contradict it anywhere: on no square the move changes does the best label
+  beat the candidate's by more than ``max_square_gap`` (natural log; 4.6 means the classifiers
+  would be about 99 % sure of something else there), and on no other square does the image say
+  so surely that the square is empty where the candidate has a piece, or the reverse (on those
+  squares the robot knows which piece stands there: a piece type misread is no contradiction,
+  and it is the same in every candidate, so it cannot favour one), and
 * no other candidate comes close: the runner-up is at least ``min_margin`` less likely.
 
 Otherwise the reading is *unsure*, with the reason; the game reads again (another view, another
@@ -113,8 +116,13 @@ def read_successor(occupancy: np.ndarray, pieces: np.ndarray, classes: Sequence[
     """
     ll = label_log_likelihoods(np.asarray(occupancy, float), np.asarray(pieces, float))
     best_label = ll.max(axis=1)
+    # Occupancy alone: log(1 - p) for empty, log(p) for occupied (the piece term left out).
+    p_occ = np.clip(np.asarray(occupancy, float), 1e-9, 1 - 1e-9)
+    occ_ll = np.stack([np.log1p(-p_occ), np.log(p_occ)], axis=1)
+    best_occ = occ_ll.max(axis=1)
     column = {class_to_piece(c): 1 + i for i, c in enumerate(classes)}
     rows = np.arange(64)
+    before = _labels(previous, column)
     candidates: list[Candidate] = []
     moves: list[chess.Move | None] = [None] if include_previous else []
     moves += list(previous.legal_moves)
@@ -122,8 +130,13 @@ def read_successor(occupancy: np.ndarray, pieces: np.ndarray, classes: Sequence[
         board = previous.copy(stack=False)
         if move is not None:
             board.push(move)
-        per_square = ll[rows, _labels(board, column)]
-        gaps = best_label - per_square
+        labels = _labels(board, column)
+        per_square = ll[rows, labels]
+        # Where the move changes nothing, the robot knows the piece: only whether the square
+        # is occupied can contradict; where it changes, the whole label.
+        changed = labels != before
+        gaps = np.where(changed, best_label - per_square,
+                        best_occ - occ_ll[rows, (labels > 0).astype(int)])
         worst = int(np.argmax(gaps))
         candidates.append(Candidate(move, board, float(per_square.sum()), float(gaps[worst]), worst))
     candidates.sort(key=lambda c: -c.log_likelihood)
