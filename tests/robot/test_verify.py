@@ -59,6 +59,11 @@ def test_a_handled_piece_off_its_square_centre_is_reported(scene) -> None:
     assert result.placement_errors_mm["Pe2"] == pytest.approx(off * 1000, abs=0.5)
     assert any("off the centre of e2" in p for p in result.problems)
     assert "Pe2" not in result.displaced_mm  # a handled piece is not "displaced"
+    assert result.off_centre_mm == {"Pe2": result.placement_errors_mm["Pe2"]}
+    assert result.only_off_centre  # on its square, upright: nothing else is wrong
+    _shift(scene, "Pd2", [motion_config.DISPLACEMENT_TOLERANCE + 0.003, 0.0, 0.0])
+    result = verify_position(scene, registry, chess.Board(), before, handled={"Pe2"})
+    assert "Pe2" in result.off_centre_mm and not result.only_off_centre  # and a neighbour pushed
 
 
 def test_the_capture_box() -> None:

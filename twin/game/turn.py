@@ -154,12 +154,18 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     true = (table.truth or table.read)(0).board_fen()
     record["true_placement"] = true
     record["recognized_placement"] = seen
-    record["verified"] = bool(report.success and seen == expected.board_fen())
+    # A piece set down on its square, upright, but further off its centre than the place
+    # tolerance is what the real robot would not notice: the game goes on (the look decides),
+    # the placement is recorded; anything else that the truth finds wrong halts.
+    off_centre = bool(report.verification and report.verification.only_off_centre)
+    record["verified"] = bool((report.success or off_centre) and seen == expected.board_fen())
     record["verification"] = report.verification.to_dict() if report.verification else None
     # The look says the move is done while the board is not as the robot meant it.
     record["undetected_perception_error"] = seen == expected.board_fen() != true
     halted = None
-    if not report.success:
+    if off_centre:
+        record["off_centre_mm"] = report.verification.to_dict()["off_centre_mm"]
+    if not (report.success or off_centre):
         halted = f"the robot's move {report.code} failed: {report.error}"
     elif not record["verified"]:
         halted = (f"the board reads {seen or 'nothing sure'} after the robot's move, not "

@@ -39,6 +39,8 @@ class Verification:
         placement_errors_mm: Handled piece -> largest per-axis offset from its square's centre.
         displaced_mm: Piece not handled -> how far it moved, for those beyond the tolerance.
         max_displacement_mm: The largest movement of a piece not handled.
+        off_centre_mm: Handled piece on its target square beyond the place tolerance -> its
+            offset (each is also one of ``problems``).
     """
 
     success: bool
@@ -46,6 +48,13 @@ class Verification:
     placement_errors_mm: dict[str, float] = field(default_factory=dict)
     displaced_mm: dict[str, float] = field(default_factory=dict)
     max_displacement_mm: float = 0.0
+    off_centre_mm: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def only_off_centre(self) -> bool:
+        """Whether the one fault is pieces that stand, upright, on the squares they were meant
+        for but beyond the place tolerance from the centre (every problem is such a piece)."""
+        return bool(self.off_centre_mm) and len(self.problems) == len(self.off_centre_mm)
 
     def to_dict(self) -> dict:
         """Return a JSON-ready dict."""
@@ -55,6 +64,7 @@ class Verification:
             "placement_errors_mm": {k: round(v, 2) for k, v in self.placement_errors_mm.items()},
             "displaced_mm": {k: round(v, 2) for k, v in self.displaced_mm.items()},
             "max_displacement_mm": round(self.max_displacement_mm, 2),
+            "off_centre_mm": {k: round(v, 2) for k, v in self.off_centre_mm.items()},
         }
 
 
@@ -123,6 +133,7 @@ def verify_position(
                 err = float(offset.max())
                 result.placement_errors_mm[name] = err * 1000
                 if err > motion_config.PLACE_TOLERANCE:
+                    result.off_centre_mm[name] = err * 1000
                     problems.append(f"{name} stands {err * 1000:.1f} mm off the centre of "
                                     f"{chess.square_name(target)}")
         elif name in registry.captured:
