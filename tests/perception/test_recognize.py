@@ -38,7 +38,7 @@ class _Stub:
 
 def _stub_recognizer(monkeypatch, placement: str, decode: str = "argmax") -> Recognizer:
     rec = Recognizer.__new__(Recognizer)
-    rec.threshold, rec.decode = 0.5, decode
+    rec.threshold, rec.decode, rec.any_side = 0.5, decode, False
     occ, pce = _Stub("occupancy", placement), _Stub("piece", placement)
     rec.occupancy, rec.piece = occ, pce
     from twin.perception import crops

@@ -29,7 +29,7 @@ import chess
 import numpy as np
 
 from twin.errors import RecognitionInputError
-from twin.perception import crops, legality
+from twin.perception import board_side, crops, legality
 from twin.perception.decode import (
     DECODERS,
     PIECE_SCREEN,
@@ -134,6 +134,9 @@ class Recognizer:
         threshold: Occupancy probability above which a square is occupied (``"argmax"``).
         decode: ``"argmax"``, each square on its own (chesscog), or ``"valid"``, the most
             probable placement a game can reach (:mod:`twin.perception.decode`).
+        any_side: Cut the crops as seen from the side the camera stands on, the placement
+            turned back (:mod:`twin.perception.board_side`); False: always from White's side,
+            as chesscog does.
 
     Raises:
         twin.perception.errors.CheckpointError: A checkpoint is missing or corrupt, or of the wrong task.
@@ -144,7 +147,7 @@ class Recognizer:
                  occupancy: str | os.PathLike | None = None,
                  piece: str | os.PathLike | None = None,
                  device: str = "auto", threshold: float = DEFAULT_THRESHOLD,
-                 decode: str = "argmax"):
+                 decode: str = "argmax", any_side: bool = True):
         from twin.perception.classifier import Classifier
         from twin.perception.errors import CheckpointError
 
@@ -162,6 +165,7 @@ class Recognizer:
                 raise CheckpointError(f"{clf.folder} is a {clf.task} checkpoint, not {task}")
         self.threshold = threshold
         self.decode = decode
+        self.any_side = any_side
 
     def classify(self, image: np.ndarray, geometry: BoardImageGeometry
                  ) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
@@ -189,25 +193,30 @@ class Recognizer:
             raise RecognitionInputError(f"the image must be (H, W, 3) uint8 RGB, got "
                                         f"{image.shape} {image.dtype}")
         t0 = time.perf_counter()
-        occ_crops = crops.occupancy_crops(image, geometry)
+        # Crops are cut from the board turned so that the edge nearest the camera is rank 1's
+        # (twin.perception.board_side); ``at[sq]`` is the turned board's square over ``sq``.
+        side = board_side.near_side(geometry) if self.any_side else 0
+        view = board_side.turned(geometry, side)
+        at = board_side.turned_squares(geometry, view) if side else np.arange(64)
+        occ_crops = crops.occupancy_crops(image, view)
         t1 = time.perf_counter()
         p_occ = self.occupancy.predict_proba(occ_crops)[:, self.occupancy.classes.index("occupied")]
-        p_occ = p_occ.astype(np.float64)
+        p_occ = p_occ.astype(np.float64)[at]
         t2 = time.perf_counter()
         valid = self.decode == "valid"
         classified = p_occ >= PIECE_SCREEN if valid else p_occ > self.threshold
         p_piece = np.zeros((64, len(self.piece.classes)), np.float64)
         top_view = None
         if classified.any():
-            top_view = crops.piece_top_view(image, geometry)
+            top_view = crops.piece_top_view(image, view)
             squares = np.flatnonzero(classified)
-            p_piece[squares] = self.piece.predict_proba(crops.cut_piece_crops(top_view, squares))
+            p_piece[squares] = self.piece.predict_proba(crops.cut_piece_crops(top_view, at[squares]))
         if valid and unclassified_squares_matter(p_occ, np.clip(p_piece, 0.0, 1.0), classified,
                                                  classes=self.piece.classes):
             if top_view is None:
-                top_view = crops.piece_top_view(image, geometry)
+                top_view = crops.piece_top_view(image, view)
             squares = np.flatnonzero(~classified)
-            p_piece[squares] = self.piece.predict_proba(crops.cut_piece_crops(top_view, squares))
+            p_piece[squares] = self.piece.predict_proba(crops.cut_piece_crops(top_view, at[squares]))
             classified[:] = True
         t3 = time.perf_counter()
         return p_occ, p_piece, classified, {"crop_occupancy": t1 - t0, "occupancy": t2 - t1,
