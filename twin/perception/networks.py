@@ -78,7 +78,8 @@ class SmallCNN(nn.Module):
 
     Stages of 3x3 convolution, batch norm and ReLU (two convolutions in the last three), each
     followed by 2x2 max pooling; global average pooling; dropout; a linear head ``fc``. About
-    0.84 M parameters (838,428 with the 12 piece classes); at 64 x 64 px about 45 M multiply-adds, a third of ResNet-18's.
+    0.84 M parameters (838,428 with the 12 piece classes); at 64 x 64 px about 45 M multiply-adds,
+    a third of ResNet-18's.
     """
 
     def __init__(self, num_classes: int, widths: tuple[int, ...] = (16, 32, 64, 128, 192)):

@@ -143,6 +143,10 @@ def export_models(runs: str | os.PathLike, out: str | os.PathLike, *, half: bool
                       "sha256": sha256_file(final / task / "model.pt"),
                       "bytes": (final / task / "model.pt").stat().st_size, "dtype": chosen,
                       "exported_from_sha256": metas[task]["model_sha256"]} for task in TASKS}
+    # The data set the classifiers were trained on (the runs record its folder), else --data.
+    run_notes = [(metas[t].get("training") or {}).get("notes") or {} for t in TASKS]
+    folders = [n.get("data") for n in run_notes if n.get("data") and Path(n["data"]).is_dir()]
+    trained_on = folders[0] if folders else data
     history = list((previous_card or {}).get("history", []))
     history.append({"date": _dt.date.today().isoformat(), "commit": _commit(),
                     "notes": notes or [],
@@ -150,7 +154,7 @@ def export_models(runs: str | os.PathLike, out: str | os.PathLike, *, half: bool
                                               metas[task]) for task, src in sources.items()}})
     card = {
         "format": CARD_FORMAT, "version": 1, "licence": LICENCE,
-        "data": _data_record(data) if data is not None else None,
+        "data": _data_record(trained_on) if trained_on is not None else None,
         "recipe": history[-1]["recipes"],
         "figures": {"split": split, "weights": chosen, "by_weights": figures},
         "weights": weights, "history": history,
