@@ -60,10 +60,14 @@ def test_a_handled_piece_off_its_square_centre_is_reported(scene) -> None:
     assert any("off the centre of e2" in p for p in result.problems)
     assert "Pe2" not in result.displaced_mm  # a handled piece is not "displaced"
     assert result.off_centre_mm == {"Pe2": result.placement_errors_mm["Pe2"]}
-    assert result.only_off_centre  # on its square, upright: nothing else is wrong
+    assert result.position_holds  # on its square, upright: the position is the one meant
     _shift(scene, "Pd2", [motion_config.DISPLACEMENT_TOLERANCE + 0.003, 0.0, 0.0])
     result = verify_position(scene, registry, chess.Board(), before, handled={"Pe2"})
-    assert "Pe2" in result.off_centre_mm and not result.only_off_centre  # and a neighbour pushed
+    assert "Pe2" in result.off_centre_mm and "Pd2" in result.displaced_mm
+    assert result.position_holds  # a neighbour pushed, still on d2
+    _shift(scene, "Pd2", [0.03, 0.0, 0.0])  # pushed on to e2, off its own square
+    result = verify_position(scene, registry, chess.Board(), before, handled={"Pe2"})
+    assert not result.position_holds
 
 
 def test_the_capture_box() -> None:

@@ -155,17 +155,20 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     record["true_placement"] = true
     record["recognized_placement"] = seen
     # A piece set down on its square, upright, but further off its centre than the place
-    # tolerance is what the real robot would not notice: the game goes on (the look decides),
-    # the placement is recorded; anything else that the truth finds wrong halts.
-    off_centre = bool(report.verification and report.verification.only_off_centre)
-    record["verified"] = bool((report.success or off_centre) and seen == expected.board_fen())
+    # tolerance, or a neighbour pushed that still stands on its own: the board still shows the
+    # position meant, as the real robot would see it, so the game goes on (the look decides)
+    # and the faults are recorded; anything else that the truth finds wrong halts.
+    holds = bool(report.verification and report.verification.position_holds)
+    record["verified"] = bool((report.success or holds) and seen == expected.board_fen())
     record["verification"] = report.verification.to_dict() if report.verification else None
     # The look says the move is done while the board is not as the robot meant it.
     record["undetected_perception_error"] = seen == expected.board_fen() != true
     halted = None
-    if off_centre:
-        record["off_centre_mm"] = report.verification.to_dict()["off_centre_mm"]
-    if not (report.success or off_centre):
+    if holds:
+        faults = report.verification.to_dict()
+        record["off_centre_mm"] = faults["off_centre_mm"]
+        record["pushed_mm"] = faults["displaced_mm"]
+    if not (report.success or holds):
         halted = f"the robot's move {report.code} failed: {report.error}"
     elif not record["verified"]:
         halted = (f"the board reads {seen or 'nothing sure'} after the robot's move, not "

@@ -51,10 +51,12 @@ class Verification:
     off_centre_mm: dict[str, float] = field(default_factory=dict)
 
     @property
-    def only_off_centre(self) -> bool:
-        """Whether the one fault is pieces that stand, upright, on the squares they were meant
-        for but beyond the place tolerance from the centre (every problem is such a piece)."""
-        return bool(self.off_centre_mm) and len(self.problems) == len(self.off_centre_mm)
+    def position_holds(self) -> bool:
+        """Whether, for all its problems, the board still shows the position meant: every
+        problem is a piece set down beyond the place tolerance from its square's centre, or one
+        pushed beyond the displacement tolerance, each still upright on its own square."""
+        faults = len(self.off_centre_mm) + len(self.displaced_mm)
+        return bool(self.problems) and len(self.problems) == faults
 
     def to_dict(self) -> dict:
         """Return a JSON-ready dict."""
