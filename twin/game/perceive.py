@@ -104,6 +104,7 @@ def perceive(previous: chess.Board,
     """
     start = wallclock.perf_counter()
     reasons: list[list[str]] = []
+    outcome: MoveFound | NoChange | Halt
     attempt = 0
     while True:
         placement = read(attempt, previous)
@@ -119,7 +120,7 @@ def perceive(previous: chess.Board,
             continue
         text = placement.board_fen()
         if text == previous.board_fen():
-            outcome: MoveFound | NoChange | Halt = NoChange()
+            outcome = NoChange()
             break
         check = check_position(placement_to_board(placement, previous=previous))
         if not isinstance(check, Retry):
