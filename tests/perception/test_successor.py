@@ -54,7 +54,7 @@ def test_two_moves_on_the_board_contradict_every_candidate():
     got = read_successor(*_probabilities(_after(start, "e2e4", "e7e5")), PIECE_CLASSES, start)
     assert not got.sure
     assert "contradicts every position one move can reach" in got.reason
-    assert got.best.worst_gap > 4.6
+    assert got.best.second_gap > 4.6  # two squares against it, each by more than 100 to 1
 
 
 def test_a_promotion_the_pieces_do_not_tell_apart_is_unsure():
@@ -81,6 +81,8 @@ def test_a_piece_misread_where_nothing_moved_is_no_contradiction():
     pieces[chess.D1, PIECE_CLASSES.index("K")] = 1.0
     got = read_successor(occ, pieces, PIECE_CLASSES, start)
     assert got.sure and got.best.move.uci() == "e2e4"
-    occ[chess.D1] = 0.001
+    occ[chess.D1] = 0.01  # one square 99 % empty: a tall piece's shadow, not enough alone
+    assert read_successor(occ, pieces, PIECE_CLASSES, start).sure
+    occ[chess.D1] = 1e-5
     got = read_successor(occ, pieces, PIECE_CLASSES, start)
     assert not got.sure and got.best.worst_square == chess.D1

@@ -7,12 +7,12 @@ classifiers' two-stage model (:func:`twin.perception.decode.label_log_likelihood
 p_occ)`` for an empty square, ``log(p_occ) + log(p_piece)`` for a piece) and accepts the most
 probable one only when
 
-* the image does not contradict it anywhere: on no square the move changes does the best label
-  beat the candidate's by more than ``max_square_gap`` (natural log; 4.6 means the classifiers
-  would be about 99 % sure of something else there), and on no other square does the image say
-  so surely that the square is empty where the candidate has a piece, or the reverse (on those
-  squares the robot knows which piece stands there: a piece type misread is no contradiction,
-  and it is the same in every candidate, so it cannot favour one), and
+* the image does not contradict it: the *gap* of a square is how much likelier (natural log)
+  its best label is than the candidate's, the whole label on the squares the move changes, the
+  occupancy alone on the others (there the robot knows which piece stands: a piece type misread
+  is no contradiction, and it is the same in every candidate, so it cannot favour one); the
+  largest gap must stay within ``max_square_gap`` (9.2, 10,000 to 1) and the second largest
+  within ``max_second_gap`` (4.6, 100 to 1), and
 * no other candidate comes close: the runner-up is at least ``min_margin`` less likely.
 
 Otherwise the reading is *unsure*, with the reason; the game reads again (another view, another
@@ -33,10 +33,17 @@ import numpy as np
 from twin.perception.decode import label_log_likelihoods
 from twin.perception.fen import class_to_piece
 
-__all__ = ["MAX_SQUARE_GAP", "MIN_MARGIN", "Candidate", "SuccessorReading", "read_successor"]
+__all__ = ["MAX_SQUARE_GAP", "MAX_SECOND_GAP", "MIN_MARGIN", "Candidate", "SuccessorReading", "read_successor"]
 
-#: A candidate is contradicted where another label is this much more likely (natural log).
-MAX_SQUARE_GAP = 4.6
+#: A candidate is contradicted where one square's best label is this much likelier than the
+#: candidate's (natural log: 10,000 to 1) ...
+MAX_SQUARE_GAP = 9.2
+#: ... or where two squares each are this much likelier (100 to 1). Measured on the 200
+#: validation boards of the shipped classifiers' data set, the true position's largest gap
+#: stays below 7.3 and its second below 3.4: a tall piece covering the square behind it can make
+#: one empty square look 99 % occupied, while a board one move cannot explain (two moves, a
+#: piece gone) changes two squares or more.
+MAX_SECOND_GAP = 4.6
 #: The runner-up must be at least this much less likely than the best (natural log).
 MIN_MARGIN = 4.6
 
@@ -49,9 +56,10 @@ class Candidate:
         move: The legal move that leads to it (None: the previous position, nothing moved).
         board: The position.
         log_likelihood: Its log-likelihood under the classifiers.
-        worst_gap: The largest, over the squares, of the best label's log-likelihood less the
-            candidate's (0: every square reads as the candidate has it).
+        worst_gap: The largest gap over the squares (see the module; 0: every square reads as
+            the candidate has it).
         worst_square: Where that gap is.
+        second_gap: The second largest.
     """
 
     move: chess.Move | None
@@ -59,6 +67,7 @@ class Candidate:
     log_likelihood: float
     worst_gap: float
     worst_square: chess.Square
+    second_gap: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -90,6 +99,7 @@ class SuccessorReading:
         return {"sure": self.sure, "best": name(self.best), "runner_up": name(self.runner_up),
                 "margin": None if self.runner_up is None else round(self.margin, 2),
                 "worst_gap": round(self.best.worst_gap, 2),
+                "second_gap": round(self.best.second_gap, 2),
                 "worst_square": chess.square_name(self.best.worst_square), "reason": self.reason}
 
 
@@ -103,6 +113,7 @@ def _labels(board: chess.BaseBoard, column: dict[chess.Piece, int]) -> np.ndarra
 def read_successor(occupancy: np.ndarray, pieces: np.ndarray, classes: Sequence[str],
                    previous: chess.Board, *, include_previous: bool = True,
                    max_square_gap: float = MAX_SQUARE_GAP,
+                   max_second_gap: float = MAX_SECOND_GAP,
                    min_margin: float = MIN_MARGIN) -> SuccessorReading:
     """Choose the position the image shows among ``previous`` and its legal successors.
 
@@ -137,13 +148,15 @@ def read_successor(occupancy: np.ndarray, pieces: np.ndarray, classes: Sequence[
         changed = labels != before
         gaps = np.where(changed, best_label - per_square,
                         best_occ - occ_ll[rows, (labels > 0).astype(int)])
-        worst = int(np.argmax(gaps))
-        candidates.append(Candidate(move, board, float(per_square.sum()), float(gaps[worst]), worst))
+        order = np.argsort(gaps)
+        worst = int(order[-1])
+        candidates.append(Candidate(move, board, float(per_square.sum()), float(gaps[worst]),
+                                    worst, float(gaps[order[-2]])))
     candidates.sort(key=lambda c: -c.log_likelihood)
     best = candidates[0]
     runner_up = candidates[1] if len(candidates) > 1 else None
     reading = SuccessorReading(True, best, runner_up)
-    if best.worst_gap > max_square_gap:
+    if best.worst_gap > max_square_gap or best.second_gap > max_second_gap:
         what = "no change" if best.move is None else previous.san(best.move)
         return SuccessorReading(False, best, runner_up,
                                 f"the board contradicts every position one move can reach: the "
