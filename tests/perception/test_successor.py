@@ -51,10 +51,13 @@ def test_nothing_moved_is_a_candidate():
 
 def test_two_moves_on_the_board_contradict_every_candidate():
     start = chess.Board()
-    got = read_successor(*_probabilities(_after(start, "e2e4", "e7e5")), PIECE_CLASSES, start)
+    board = _after(start, "e2e4", "e7e5")
+    got = read_successor(*_probabilities(board, sure=0.9999), PIECE_CLASSES, start)
     assert not got.sure
     assert "contradicts every position one move can reach" in got.reason
-    assert got.best.second_gap > 4.6  # two squares against it, each by more than 100 to 1
+    assert got.best.second_gap > 6.9  # two squares against it, each by more than 1,000 to 1
+    # Two squares at 99 to 1 each are what a tall piece's shadow does: not enough.
+    assert read_successor(*_probabilities(board, sure=0.99), PIECE_CLASSES, start).sure
 
 
 def test_a_promotion_the_pieces_do_not_tell_apart_is_unsure():

@@ -150,6 +150,8 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     check = perceive(board, table.read)
     seen = check.recognized
     record["verification_look"] = check.to_dict()
+    if getattr(table.read, "last", None):
+        record["verification_look"]["last_capture"] = table.read.last
     look = check.seconds
     true = (table.truth or table.read)(0).board_fen()
     record["true_placement"] = true

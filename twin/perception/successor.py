@@ -12,7 +12,7 @@ probable one only when
   occupancy alone on the others (there the robot knows which piece stands: a piece type misread
   is no contradiction, and it is the same in every candidate, so it cannot favour one); the
   largest gap must stay within ``max_square_gap`` (9.2, 10,000 to 1) and the second largest
-  within ``max_second_gap`` (4.6, 100 to 1), and
+  within ``max_second_gap`` (6.9, 1,000 to 1; see the constants for the measurements), and
 * no other candidate comes close: the runner-up is at least ``min_margin`` less likely.
 
 Otherwise the reading is *unsure*, with the reason; the game reads again (another view, another
@@ -38,12 +38,15 @@ __all__ = ["MAX_SQUARE_GAP", "MAX_SECOND_GAP", "MIN_MARGIN", "Candidate", "Succe
 #: A candidate is contradicted where one square's best label is this much likelier than the
 #: candidate's (natural log: 10,000 to 1) ...
 MAX_SQUARE_GAP = 9.2
-#: ... or where two squares each are this much likelier (100 to 1). Measured on the 200
+#: ... or where two squares each are this much likelier (1,000 to 1). Measured on the 200
 #: validation boards of the shipped classifiers' data set, the true position's largest gap
-#: stays below 7.3 and its second below 3.4: a tall piece covering the square behind it can make
-#: one empty square look 99 % occupied, while a board one move cannot explain (two moves, a
-#: piece gone) changes two squares or more.
-MAX_SECOND_GAP = 4.6
+#: stays below 7.3 and its second below 3.4, and in the games tall pieces made the empty
+#: squares behind them look 99 % occupied, one or two at a time (f8 behind a king on f7; d7
+#: and another behind a queen on d6 and a king on e6). A board one move cannot explain (two
+#: moves, a piece gone) changes two squares or more, and the occupancy classifier reads 97 % of
+#: occupied and 99 % of empty squares beyond 1,000 to 1 (the same boards): such a board is
+#: caught about 96 times in 100 by this rule alone.
+MAX_SECOND_GAP = 6.9
 #: The runner-up must be at least this much less likely than the best (natural log).
 MIN_MARGIN = 4.6
 

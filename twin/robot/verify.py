@@ -143,7 +143,9 @@ def verify_position(
                 problems.append(f"captured {name} is not in the capture box")
         elif square is not None and on_surface:
             problems.append(f"{name} is on {chess.square_name(square)}, where no piece belongs")
-        if name not in handled and name in before:
+        # A captured piece need only stay in the capture box: those dropped after it land on
+        # it and push it about there.
+        if name not in handled and name in before and name not in registry.captured:
             moved = float(np.linalg.norm(pos - before[name]))
             result.max_displacement_mm = max(result.max_displacement_mm, moved * 1000)
             if moved > motion_config.DISPLACEMENT_TOLERANCE:
