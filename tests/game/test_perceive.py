@@ -14,7 +14,7 @@ START = chess.Board()
 def _reader(*placements):
     """A reader that sees the given placements in turn (the last one from then on)."""
     boards = [None if p is None else chess.BaseBoard(p) for p in placements]
-    return lambda attempt, previous=None: boards[min(attempt, len(boards) - 1)]
+    return lambda attempt, previous=None, moved=False: boards[min(attempt, len(boards) - 1)]
 
 
 def test_the_oracle_reads_the_pieces_standing_on_the_board():
@@ -76,10 +76,11 @@ def test_an_unsure_reading_is_read_again_and_halts_when_none_is_sure():
     class Unsure:
         last = {"successor": {"reason": "the board does not say clearly which: e4 or d4"}}
 
-        def __call__(self, attempt, previous=None):
+        def __call__(self, attempt, previous=None, moved=False):
             assert previous is START  # the reader is given the robot's own last position
+            assert moved  # and told the human's turn is over
             return None
 
-    seen = perceive(START, Unsure())
+    seen = perceive(START, Unsure(), moved=True)
     assert isinstance(seen.outcome, Halt) and seen.readings == MAX_RETRIES + 1
     assert "no reading was sure" in seen.outcome.reason and "e4 or d4" in seen.outcome.reason

@@ -93,21 +93,22 @@ class Perception:
 
 
 def perceive(previous: chess.Board,
-             read: Callable[[int, chess.Board | None], chess.BaseBoard | None],
-             max_retries: int = MAX_RETRIES) -> Perception:
-    """Read the board (``read(attempt, previous)``, attempt 0, 1, ...) and check it against
-    ``previous``.
+             read: Callable[..., chess.BaseBoard | None],
+             max_retries: int = MAX_RETRIES, moved: bool = False) -> Perception:
+    """Read the board (``read(attempt, previous, moved)``, attempt 0, 1, ...) and check it
+    against ``previous``.
 
     A reader may use ``previous`` (the robot's own last position) to choose among the positions
-    one move can reach (:mod:`twin.perception.successor`); it returns None when its image does
-    not say clearly which, and that reading is retried like one that step 1 rejects.
+    one move can reach (:mod:`twin.perception.successor`), and ``moved`` (the human's turn is
+    over: the board *has* changed, so "nothing moved" is no candidate); it returns None when its
+    image does not say clearly which, and that reading is retried like one that step 1 rejects.
     """
     start = wallclock.perf_counter()
     reasons: list[list[str]] = []
     outcome: MoveFound | NoChange | Halt
     attempt = 0
     while True:
-        placement = read(attempt, previous)
+        placement = read(attempt, previous, moved)
         if placement is None:  # the reader could not tell which position the board shows
             reason = (getattr(read, "last", None) or {}).get("successor", {}).get(
                 "reason", "the reading was unsure")
@@ -136,6 +137,6 @@ def perceive(previous: chess.Board,
     return Perception(outcome, text, attempt + 1, reasons, wallclock.perf_counter() - start)
 
 
-def oracle_reader(scene: TwinScene) -> Callable[[int, chess.Board | None], chess.BaseBoard]:
+def oracle_reader(scene: TwinScene) -> Callable[..., chess.BaseBoard]:
     """Return the oracle's reader: the same truth at every attempt."""
-    return lambda attempt, previous=None: read_placement(scene)
+    return lambda attempt, previous=None, moved=False: read_placement(scene)

@@ -81,14 +81,15 @@ class ModelsReader:
         K = intrinsics(self.scene, view, width, height).matrix()
         return image, K, extrinsics(self.scene, view)
 
-    def __call__(self, attempt: int, previous: chess.Board | None = None
+    def __call__(self, attempt: int, previous: chess.Board | None = None, moved: bool = False
                  ) -> chess.BaseBoard | None:
         """Read the board at the given attempt (0: ready view; see :data:`READINGS`).
 
         Without ``previous`` the placement is the decoder's. With it (the robot's own last
         position), the reading is the position among ``previous`` and its legal successors
         that the image shows (:func:`twin.perception.successor.read_successor`), or None when
-        the image does not say clearly which (``self.last["successor"]`` says why).
+        the image does not say clearly which (``self.last["successor"]`` says why); ``moved``
+        (the human's turn is over) leaves "nothing moved" out of the candidates.
         """
         from twin.perception.projection import project_board
         from twin.perception.successor import read_successor
@@ -101,7 +102,8 @@ class ModelsReader:
                      "seconds": {k: round(v, 4) for k, v in reading.seconds.items()}}
         if previous is None or not self.use_game:
             return chess.BaseBoard(reading.recognition.placement_fen)
-        decision = read_successor(reading.occupancy, reading.pieces, reading.classes, previous)
+        decision = read_successor(reading.occupancy, reading.pieces, reading.classes, previous,
+                                  include_previous=not moved)
         self.last["successor"] = decision.to_dict()
         return chess.BaseBoard(decision.best.board.board_fen()) if decision.sure else None
 

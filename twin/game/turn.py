@@ -89,7 +89,9 @@ def human_turn(table: Table, board: chess.Board, ply: int, rng: np.random.Genera
     record["move"] = _move_facts(board, done.move)
     record["human"] = done.to_dict()
     record["true_placement"] = truth.board_fen()
-    seen: Perception = perceive(board, table.read)
+    # The human's turn is over (the real robot looks when its partner has moved): the board
+    # has changed, so "nothing moved" is no reading to choose.
+    seen: Perception = perceive(board, table.read, moved=True)
     record["perception"] = seen.to_dict()
     if getattr(table.read, "last", None):
         record["perception"]["last_capture"] = table.read.last
