@@ -38,8 +38,8 @@ class Table:
         registry: Which body stands where (the scene's bookkeeping, kept by both hands).
         world: The robot's belief it plans its motion from.
         engine: The robot's engine.
-        read: The robot's perception: ``read(attempt, previous)`` -> the placement it sees
-            (None: unsure; see :func:`twin.game.perceive.perceive`).
+        read: The robot's perception: ``read(attempt, previous, moved)`` -> the placement it
+            sees (None: unsure; see :func:`twin.game.perceive.perceive`).
         human: The simulated human (None when the robot plays both sides).
         explainer: Explains the robot's moves (``explain(prompt_dict) -> str``).
         depth: The robot's search depth (None: the engine's default).
