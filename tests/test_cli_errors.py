@@ -179,6 +179,13 @@ ROWS = [
     ("play-replay-not-a-pgn", ["play", "--replay", "{d}/notes.txt", "--out", "{d}/game"],
      "notes.txt"),
     ("play-resume-nothing", ["play", "--resume", "--out", "{d}/folder"], "resume"),
+    # models
+    ("models-export-runs-missing", ["models", "export", "--runs", "{d}/nothere", "--out", "{d}/m"],
+     "no such folder"),
+    ("models-export-no-checkpoint", ["models", "export", "--runs", "{d}/folder", "--out", "{d}/m"],
+     "checkpoint"),
+    ("models-info-folder-missing", ["models", "info", "--models", "{d}/nothere"],
+     "models folder not found"),
     ("play-unreachable-fen", ["play", "--fen", TWO_KINGS, "--out", "{d}/game"], "king"),
     ("play-out-is-a-file", ["play", "--out", "{d}/notes.txt"], "notes.txt"),
     ("play-models-folder-missing", ["play", "--models", "{d}/nothere", "--out", "{d}/game"],
