@@ -109,19 +109,31 @@ def _board(settings: GameSettings, records: list[dict]) -> chess.Board:
     return board
 
 
-def _localized(runner, seed: int):
-    """Localize the board from the hover captures through the fitted error model."""
+def _localized(runner, seed: int, belief: str):
+    """The robot's belief and its look at a piece (:class:`twin.game.recovery.HandLook`).
+
+    ``localized``: the board localized from the hover captures through the fitted error model,
+    one draw for the game (its calibration); the look goes through the same draw. ``truth``:
+    the oracle's belief, and a look without errors.
+    """
     from twin.closedloop.belief import HoverCapture, localized_world
     from twin.closedloop.error_model import ErrorModel
+    from twin.game.recovery import HandLook
+    from twin.robot.world_model import WorldModel
     from twin.scenes.render import SceneRenderer
 
     rng = np.random.default_rng([seed, 0x10CA1])
-    with SceneRenderer(runner.scene) as renderer:
-        capture = HoverCapture.take(runner.scene, renderer)
+    look_rng = np.random.default_rng([seed, 0x100C])
+    if belief != "localized":
+        draw = ErrorModel.zero().draw(rng, np.eye(3))
+        return WorldModel.oracle(runner.scene), HandLook(runner.scene, draw, look_rng)
+    renderer = SceneRenderer(runner.scene)
+    capture = HoverCapture.take(runner.scene, renderer)
     draw = ErrorModel().draw(rng, capture.T_world_cam[:3, :3])
     world, _ = localized_world(runner.scene, capture, draw, rng, config.SYSTEM_ERROR_COMPENSATION)
     runner.arm_error = np.asarray(draw.arm_board, dtype=float)
-    return world
+    return world, HandLook(runner.scene, draw, look_rng, renderer, capture.hand_yaw,
+                           capture.camera_from_tcp)
 
 
 def _human(settings: GameSettings, engine_path: Path, stack):
@@ -175,7 +187,6 @@ def play(settings: GameSettings, out: str | Path, resume: bool = False, human=No
     from twin.game.turn import Table, human_turn, robot_turn
     from twin.robot.registry import PieceRegistry
     from twin.robot.runner import MotionRunner
-    from twin.robot.world_model import WorldModel
     from twin.scenes.builder import SceneConfig, build_scene
 
     settings.check()
@@ -192,8 +203,8 @@ def play(settings: GameSettings, out: str | Path, resume: bool = False, human=No
             human = _human(settings, engine_path, stack)
         scene = build_scene(SceneConfig(fen=board.fen(), panda_path=settings.panda))
         runner = MotionRunner(scene, speed=settings.speed)
-        world = (_localized(runner, settings.seed) if settings.belief == "localized"
-                 else WorldModel.oracle(runner.scene))
+        world, hand = _localized(runner, settings.seed, settings.belief)
+        stack.callback(hand.close)
         if settings.video:
             from twin.robot.video import VideoRecorder
 
@@ -218,7 +229,7 @@ def play(settings: GameSettings, out: str | Path, resume: bool = False, human=No
                 print(f"play: {speaker.note}", flush=True)
         table = Table(runner, PieceRegistry.from_scene(runner.scene), world, engine, read,
                       human, _explainer(settings), settings.depth, settings.gestures,
-                      truth=oracle_reader(runner.scene), speaker=speaker)
+                      truth=oracle_reader(runner.scene), speaker=speaker, hand=hand)
         while not board.is_game_over(claim_draw=True):
             if settings.plies is not None and len(record.records) >= settings.plies:
                 break

@@ -46,6 +46,8 @@ class Table:
         gestures: Whether the robot gestures after the human's moves.
         truth: The oracle's reader, which scores what ``read`` saw (None: ``read`` is it).
         speaker: Speaks each explanation (:class:`twin.game.speech.Speaker`; None: text only).
+        hand: The robot's look at one piece after a failed grasp
+            (:class:`twin.game.recovery.HandLook`; None: it tries again at the same belief).
     """
 
     runner: object
@@ -59,6 +61,7 @@ class Table:
     gestures: bool = True
     truth: object = None
     speaker: object = None
+    hand: object = None
 
 
 def _base(ply: int, board: chess.Board, side_kind: str) -> dict:
@@ -126,7 +129,9 @@ def human_turn(table: Table, board: chess.Board, ply: int, rng: np.random.Genera
 
 def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | None]:
     """Think, move in physics, verify and explain the robot's ply (``board`` pushed on success)."""
+    from twin.game.recovery import recover
     from twin.robot.move import execute_move
+    from twin.robot.verify import piece_positions
 
     wall, sim = wallclock.perf_counter(), table.runner.time
     record = _base(ply, board, "robot")
@@ -134,13 +139,20 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     record["evaluation"] = evaluation.as_dict()
     facts = _move_facts(board, move)
     text = _explain(table, board, move, evaluation)
-    start = wallclock.perf_counter()
+    start, start_sim = wallclock.perf_counter(), table.runner.time
+    before = piece_positions(table.runner.scene)
     report = execute_move(table.runner, board, move, registry=table.registry, world=table.world)
+    # A failed grasp: look, and try again where the board allows (twin.game.recovery).
+    report, attempts = recover(table, board, move, report, before)
     execution = wallclock.perf_counter() - start
+    execution_sim = table.runner.time - start_sim
+    tried = [g["success"] for a in attempts for s in a.get("steps", ()) if (g := s["grasp"])]
     facts.update(code=report.code, kind=report.kind,
-                 grasps=[bool(s.grasp and s.grasp.success) for s in report.steps],
+                 grasps=tried + [bool(s.grasp and s.grasp.success) for s in report.steps],
                  steps=[s.to_dict() for s in report.steps], success=report.success,
                  error=report.error)
+    if attempts:
+        facts["regrasps"] = attempts
     record["move"] = facts
     record["explanation"] = text
     if text and table.speaker is not None:
@@ -159,8 +171,8 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     record["true_placement"] = true
     record["recognized_placement"] = seen
     # A piece set down on its square, upright, but further off its centre than the place
-    # tolerance, or a neighbour pushed that still stands on its own: the board still shows the
-    # position meant, as the real robot would see it, so the game goes on (the look decides)
+    # tolerance, a neighbour pushed that still stands on its own, or a captured piece that
+    # bounced out of the box onto the table: the board still shows the position meant, as the real robot would see it, so the game goes on (the look decides)
     # and the faults are recorded; anything else that the truth finds wrong halts.
     holds = bool(report.verification and report.verification.position_holds)
     record["verified"] = bool((report.success or holds) and seen == expected.board_fen())
@@ -172,6 +184,7 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
         faults = report.verification.to_dict()
         record["off_centre_mm"] = faults["off_centre_mm"]
         record["pushed_mm"] = faults["displaced_mm"]
+        record["outside_box_mm"] = faults["outside_box_mm"]
     if not (report.success or holds):
         halted = f"the robot's move {report.code} failed: {report.error}"
     elif not record["verified"]:
@@ -186,7 +199,7 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     record["timing"] = {"search_s": round(evaluation.seconds, 4),
                         "verification_look_s": round(look, 4),
                         "execution_s": round(execution, 3),
-                        "execution_sim_s": round(report.duration, 3),
+                        "execution_sim_s": round(execution_sim, 3),
                         "simulated_s": round(table.runner.time - sim, 3),
                         "wall_s": round(wallclock.perf_counter() - wall, 3)}
     return record, halted

@@ -261,7 +261,8 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
 
 def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | str,
                  registry: PieceRegistry | None = None,
-                 world: WorldModel | None = None) -> MoveReport:
+                 world: WorldModel | None = None,
+                 before: dict[str, np.ndarray] | None = None) -> MoveReport:
     """Carry out a move in physics and verify it (see the module docstring).
 
     Args:
@@ -271,6 +272,9 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
         registry: Which body stands where (default: the scene as built); updated in place.
         world: What the robot believes and plans from (default: the oracle,
             :meth:`WorldModel.oracle`, the board where the scene was built).
+        before: The pieces' positions the verification measures displacements from (default:
+            where they stand now; a move tried again after a failed grasp passes those of its
+            first attempt, so that a piece the failed grasp pushed still counts).
 
     Returns:
         The report; ``success`` is False after a failed grasp, a blow-up or a failed check.
@@ -294,7 +298,7 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
     report.belief = world.source
     planned = plan_chains(runner, board, move, registry, world)
     report.planning_wall = wallclock.perf_counter() - wall
-    before = piece_positions(runner.scene)
+    before = before if before is not None else piece_positions(runner.scene)
     handled: set[str] = set()
     start = runner.time
     wall = wallclock.perf_counter()
