@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import chess
 import numpy as np
+import pytest
 
 from twin.core.piece_classes import PIECE_CLASSES
 from twin.perception.successor import read_successor
@@ -89,3 +90,49 @@ def test_a_piece_misread_where_nothing_moved_is_no_contradiction():
     occ[chess.D1] = 1e-5
     got = read_successor(occ, pieces, PIECE_CLASSES, start)
     assert not got.sure and got.best.worst_square == chess.D1
+
+
+def test_readings_that_are_each_unsure_decide_together():
+    start = chess.Board()
+    truth = _after(start, "e2e4")
+    occ, pieces = _probabilities(truth)
+    # e4 looks only a little occupied and e3 a little too: e4 or e3, each reading unsure.
+    occ[chess.E4], occ[chess.E3] = 0.7, 0.3
+    pieces[chess.E3] = pieces[chess.E4]  # a pawn, if anything stands there
+    one = read_successor(occ, pieces, PIECE_CLASSES, start, include_previous=False)
+    assert not one.sure and one.best.move == chess.Move.from_uci("e2e4")
+    assert 0 < one.margin < 4.6 and "e4 or e3" in one.reason
+    assert one.evidence["e2e4"] == one.best.log_likelihood
+    two = read_successor(occ, pieces, PIECE_CLASSES, start, include_previous=False,
+                         prior=one.evidence)
+    assert two.margin == pytest.approx(2 * one.margin)
+    three = read_successor(occ, pieces, PIECE_CLASSES, start, include_previous=False,
+                           prior=two.evidence)
+    assert three.sure and three.best.move == chess.Move.from_uci("e2e4")
+    # A view that sees the other move as clearly cancels what the first two saw.
+    occ[chess.E4], occ[chess.E3] = 0.3, 0.7
+    against = read_successor(occ, pieces, PIECE_CLASSES, start, include_previous=False,
+                             prior=one.evidence)
+    assert not against.sure and abs(against.margin) < 1e-6
+
+
+def test_an_empty_square_behind_a_queen_may_look_occupied():
+    board = chess.Board("4k3/1Q6/8/8/8/8/8/4K3 w - - 0 1")
+    after = _after(board, "b7c7")
+    occ, pieces = _probabilities(after, sure=0.9999)
+    occ[chess.C8] = 0.99995  # the queen's head in c8's crop: read occupied, 20,000 to 1
+    white_side = (0.0, -0.6)  # the camera on White's side, in front of rank 1
+    assert not read_successor(occ, pieces, PIECE_CLASSES, board).sure
+    got = read_successor(occ, pieces, PIECE_CLASSES, board, camera_xy=white_side)
+    assert got.sure and got.best.move == chess.Move.from_uci("b7c7")
+    # From Black's side c8 stands in front of the queen: nothing hides it.
+    assert not read_successor(occ, pieces, PIECE_CLASSES, board, camera_xy=(0.0, 0.6)).sure
+
+
+def test_the_square_towards_the_camera():
+    from twin.perception.successor import front_squares
+
+    white = front_squares((0.0, -0.6))
+    assert white[chess.C8] == chess.C7 and white[chess.E1] == -1
+    left = front_squares((-0.6, 0.0))  # beside the a-file
+    assert left[chess.D4] == chess.C4 and left[chess.A5] == -1

@@ -9,7 +9,10 @@ What it returns is only the placement; :func:`twin.game.perceive.perceive` check
 The readings follow the real robot's retries: the ``ready`` view first, then a side view, then
 the ``ready`` view again at another exposure (:data:`READINGS`). The side views are rendered
 from their fixed cameras without moving the arm there: the arm's trip is not simulated (its
-seconds are not counted in the simulated time).
+seconds are not counted in the simulated time). A retry decides on the evidence of all the
+turn's readings so far (their log-likelihoods added, as if their errors were independent: the
+ready view at another exposure is not independent of the first, so the sum overstates the
+certainty a little; the games count every undetected error, which is how that is checked).
 """
 
 from __future__ import annotations
@@ -62,6 +65,8 @@ class ModelsReader:
         self.renderer = SceneRenderer(scene)
         #: What the last reading saw: view, exposure and the reading's seconds per stage.
         self.last: dict = {}
+        #: The candidates' log-likelihoods summed over this turn's readings so far.
+        self.evidence: dict | None = None
 
     def capture(self, view: str, factor: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Render a view at the metered exposure times ``factor``; return (image, K, T)."""
@@ -89,7 +94,10 @@ class ModelsReader:
         position), the reading is the position among ``previous`` and its legal successors
         that the image shows (:func:`twin.perception.successor.read_successor`), or None when
         the image does not say clearly which (``self.last["successor"]`` says why); ``moved``
-        (the human's turn is over) leaves "nothing moved" out of the candidates.
+        (the human's turn is over) leaves "nothing moved" out of the candidates. The readings of
+        one look at the board (attempts 1, 2, ... after attempt 0) add up their evidence
+        (``prior`` of :func:`~twin.perception.successor.read_successor`): a retry from the side
+        view or at another exposure decides with what the earlier views saw.
         """
         from twin.perception.projection import project_board
         from twin.perception.successor import read_successor
@@ -102,9 +110,17 @@ class ModelsReader:
                      "seconds": {k: round(v, 4) for k, v in reading.seconds.items()}}
         if previous is None or not self.use_game:
             return chess.BaseBoard(reading.recognition.placement_fen)
+        if attempt == 0:
+            self.evidence = None
+        from twin.board_geometry import world_to_board
+
+        camera_xy = world_to_board(T[:3, 3], self.board_pose)[:2]
         decision = read_successor(reading.occupancy, reading.pieces, reading.classes, previous,
-                                  include_previous=not moved)
+                                  include_previous=not moved, prior=self.evidence,
+                                  camera_xy=camera_xy)
+        self.evidence = decision.evidence
         self.last["successor"] = decision.to_dict()
+        self.last["successor"]["readings_fused"] = attempt + 1
         return chess.BaseBoard(decision.best.board.board_fen()) if decision.sure else None
 
     def close(self) -> None:
