@@ -75,3 +75,28 @@ def test_the_capture_box() -> None:
     assert in_capture_box(np.array([cx, cy, 0.01]))
     assert not in_capture_box(np.array([cx + config.CAPTURE_BOX_SIZE[0], cy, 0.01]))
     assert not in_capture_box(np.array([cx, cy, config.CAPTURE_BOX_SIZE[2] + 0.01]))
+
+
+
+def test_a_captured_piece_beside_the_box_spoils_nothing_but_one_on_a_square_does(scene) -> None:
+    from twin.board_geometry import square_centre_world
+
+    registry = PieceRegistry.from_scene(scene)
+    del registry.on_board[chess.D7]  # the bookkeeping of a capture of the pawn on d7
+    registry.captured.append("pd7")
+    expected = chess.Board()
+    expected.remove_piece_at(chess.D7)
+    before = piece_positions(scene)
+    pd7 = before["pd7"]
+    beside = (config.CAPTURE_BOX_CENTRE[0] + config.CAPTURE_BOX_SIZE[0],
+              config.CAPTURE_BOX_CENTRE[1])  # on the table, off the box and the board
+    _shift(scene, "pd7", [beside[0] - pd7[0], beside[1] - pd7[1], 0.0])
+    result = verify_position(scene, registry, expected, before, handled={"pd7"})
+    assert result.problems == ["captured pd7 is not in the capture box (off the squares)"]
+    assert set(result.outside_box_mm) == {"pd7"} and result.position_holds
+    h4 = square_centre_world(chess.H4, scene.config.board_pose)
+    now = scene.piece_pose("pd7")[0]
+    _shift(scene, "pd7", [h4[0] - now[0], h4[1] - now[1], 0.0])  # on a square: in the way
+    result = verify_position(scene, registry, expected, before, handled={"pd7"})
+    assert any("(over h4)" in p for p in result.problems)
+    assert result.outside_box_mm == {} and not result.position_holds

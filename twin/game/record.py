@@ -148,6 +148,8 @@ def summarize(records: list[dict], settings: dict, result: str, halted: str | No
         "grasps": len(grasps), "grasps_ok": sum(1 for g in grasps if g),
         "placements_off_centre": sum(len(r.get("off_centre_mm", {})) for r in robot),
         "pieces_pushed": sum(len(r.get("pushed_mm", {})) for r in robot),
+        "captures_outside_box": sum(len(r.get("outside_box_mm", {})) for r in robot),
+        "recoveries": sum(len(r["move"].get("regrasps", [])) for r in robot),
         "robot_move_s": _mean([r["timing"]["execution_sim_s"] for r in robot]),
         "capture_move_s": _mean([r["timing"]["execution_sim_s"] for r in robot
                                  if r["move"]["capture"]]),

@@ -11,7 +11,8 @@ gives after the move:
   square's centre (per axis);
 * no piece the move did not handle (on the board or in the reserve) moved further than
   :data:`~twin.core.motion_config.DISPLACEMENT_TOLERANCE`;
-* captured pieces lie in the capture box.
+* captured pieces lie in the capture box (one that bounced out but lies off the squares, on the
+  table, is recorded in ``outside_box_mm``: it spoils nothing the board shows).
 """
 
 from __future__ import annotations
@@ -41,6 +42,8 @@ class Verification:
         max_displacement_mm: The largest movement of a piece not handled.
         off_centre_mm: Handled piece on its target square beyond the place tolerance -> its
             offset (each is also one of ``problems``).
+        outside_box_mm: Captured piece that lies outside the capture box but over no square ->
+            its distance from the box's centre (each is also one of ``problems``).
     """
 
     success: bool
@@ -49,13 +52,15 @@ class Verification:
     displaced_mm: dict[str, float] = field(default_factory=dict)
     max_displacement_mm: float = 0.0
     off_centre_mm: dict[str, float] = field(default_factory=dict)
+    outside_box_mm: dict[str, float] = field(default_factory=dict)
 
     @property
     def position_holds(self) -> bool:
         """Whether, for all its problems, the board still shows the position meant: every
         problem is a piece set down beyond the place tolerance from its square's centre, or one
-        pushed beyond the displacement tolerance, each still upright on its own square."""
-        faults = len(self.off_centre_mm) + len(self.displaced_mm)
+        pushed beyond the displacement tolerance, each still upright on its own square, or a
+        captured piece that lies beside the capture box, over no square."""
+        faults = len(self.off_centre_mm) + len(self.displaced_mm) + len(self.outside_box_mm)
         return bool(self.problems) and len(self.problems) == faults
 
     def to_dict(self) -> dict:
@@ -67,6 +72,7 @@ class Verification:
             "displaced_mm": {k: round(v, 2) for k, v in self.displaced_mm.items()},
             "max_displacement_mm": round(self.max_displacement_mm, 2),
             "off_centre_mm": {k: round(v, 2) for k, v in self.off_centre_mm.items()},
+            "outside_box_mm": {k: round(v, 2) for k, v in self.outside_box_mm.items()},
         }
 
 
@@ -140,7 +146,11 @@ def verify_position(
                                     f"{chess.square_name(target)}")
         elif name in registry.captured:
             if not in_capture_box(pos):
-                problems.append(f"captured {name} is not in the capture box")
+                where = "over " + chess.square_name(square) if square is not None else "off the squares"
+                problems.append(f"captured {name} is not in the capture box ({where})")
+                if square is None:
+                    result.outside_box_mm[name] = 1000 * float(
+                        np.hypot(*(pos[:2] - np.asarray(config.CAPTURE_BOX_CENTRE))))
         elif square is not None and on_surface:
             problems.append(f"{name} is on {chess.square_name(square)}, where no piece belongs")
         # A captured piece need only stay in the capture box: those dropped after it land on
