@@ -148,6 +148,8 @@ HUMAN_NUDGE_PROBABILITY = 0.1  # twin default
 HUMAN_NUDGE_MAX = 0.003  # m, twin default
 #: Simulated seconds the pieces settle after the human's hand has left (twin default).
 HUMAN_SETTLE_S = 0.2
+#: s: the arm held at rest in a view's pose before the hand camera's image (twin default).
+CAPTURE_SETTLE_S = 0.1
 #: The simulated human's strength (Stockfish's UCI_Elo; twin default: a club player, within
 #: Stockfish 15.1's range of 1350-2850).
 HUMAN_ELO = 1500

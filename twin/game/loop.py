@@ -218,7 +218,8 @@ def play(settings: GameSettings, out: str | Path, resume: bool = False, human=No
 
             read = ModelsReader(runner.scene, resolve_models(settings.models), world.board_pose,
                                 settings.capture_size or CAPTURE_SIZE,
-                                np.random.default_rng([settings.seed, 0x5EE]))
+                                np.random.default_rng([settings.seed, 0x5EE]),
+                                runner=runner, panda=settings.panda)
             stack.callback(read.close)
         speaker = None
         if settings.speak:

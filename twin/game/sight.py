@@ -7,9 +7,10 @@ classifiers (:class:`twin.perception.recognize.Recognizer`: crops, occupancy, pi
 What it returns is only the placement; :func:`twin.game.perceive.perceive` checks it.
 
 The readings follow the real robot's retries: the ``ready`` view first, then a side view, then
-the ``ready`` view again at another exposure (:data:`READINGS`). The side views are rendered
-from their fixed cameras without moving the arm there: the arm's trip is not simulated (its
-seconds are not counted in the simulated time). A retry decides on the evidence of all the
+the ``ready`` view again at another exposure (:data:`READINGS`). Given the robot (``runner``),
+the arm goes to a side view's pose, the hand camera takes the image there, and the arm comes
+back to the ready pose: the trip is simulated and its seconds counted. Without it (tests), the
+side view is rendered from its fixed camera, the arm left at rest. A retry decides on the evidence of all the
 turn's readings so far (their log-likelihoods added, as if their errors were independent: the
 ready view at another exposure is not independent of the first, so the sum overstates the
 certainty a little; the games count every undetected error, which is how that is checked).
@@ -44,6 +45,9 @@ class ModelsReader:
         decode: The recognizer's decoder (``valid``: the most probable reachable placement).
         use_game: Read a position one move can reach when the last one is given (the default);
             False reads the decoder's placement whatever the game (the check alone judges it).
+        runner: The robot (:class:`twin.robot.runner.MotionRunner`), which takes the side views
+            in their poses; None renders them from their fixed cameras.
+        panda: The Panda model's folder, for the views' arm poses (None: the bundled one).
 
     Raises:
         twin.perception.errors.CheckpointError: A missing or corrupt checkpoint.
@@ -52,7 +56,7 @@ class ModelsReader:
     def __init__(self, scene: TwinScene, models_dir: str | os.PathLike,
                  board_pose: config.BoardPose, size: tuple[int, int] = CAPTURE_SIZE,
                  rng: np.random.Generator | None = None, decode: str = "valid",
-                 use_game: bool = True) -> None:
+                 use_game: bool = True, runner=None, panda=None) -> None:
         from twin.perception.recognize import Recognizer
         from twin.scenes.render import SceneRenderer
 
@@ -63,6 +67,8 @@ class ModelsReader:
         self.size = size
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.renderer = SceneRenderer(scene)
+        self.runner = runner
+        self.panda = panda
         #: What the last reading saw: view, exposure and the reading's seconds per stage.
         self.last: dict = {}
         #: The candidates' log-likelihoods summed over this turn's readings so far.
@@ -103,7 +109,10 @@ class ModelsReader:
         from twin.perception.successor import read_successor
 
         view, factor = READINGS[min(attempt, len(READINGS) - 1)]
-        image, K, T = self.capture(view, factor)
+        if view != "ready" and self.runner is not None:
+            image, K, T = self._capture_there(view, factor)
+        else:
+            image, K, T = self.capture(view, factor)
         reading = self.recognizer.read(image, project_board(self.board_pose, K, T))
         self.last = {"view": view, "exposure_factor": factor,
                      "decoded": reading.recognition.placement_fen,
@@ -122,6 +131,18 @@ class ModelsReader:
         self.last["successor"] = decision.to_dict()
         self.last["successor"]["readings_fused"] = attempt + 1
         return chess.BaseBoard(decision.best.board.board_fen()) if decision.sure else None
+
+    def _capture_there(self, view: str, factor: float):
+        """Take a side view with the hand camera in its pose: there, the image, back."""
+        from twin.kinematics.views import view_arm_qpos
+
+        runner = self.runner
+        runner.transit(view_arm_qpos(view, self.panda), "look")
+        runner.executor.hold(config.CAPTURE_SETTLE_S)
+        try:
+            return self.capture("hand", factor)
+        finally:
+            runner.transit(runner.home, "look")
 
     def close(self) -> None:
         self.renderer.close()
