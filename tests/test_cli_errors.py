@@ -200,6 +200,16 @@ ROWS = [
     ("finetune-missing-base",
      ["finetune", "--data", "{d}/folder", "--base", "{d}/nomodel", "--key-squares", "3x3",
       "--train-set", "d", "--epochs", "1+1", "--out", "{d}/ft"], "nomodel"),
+    ("finetune-neither-data-nor-photos", ["finetune", "--epochs", "1+1", "--out", "{d}/ft"],
+     "needs --data and --base"),
+    ("finetune-photos-folder-missing",
+     ["finetune", "--photos", "{d}/nophotos", "--epochs", "0+1", "--out", "{d}/ft"], "nophotos"),
+    ("finetune-photos-with-base",
+     ["finetune", "--photos", "{d}/folder", "--base", "{d}/folder", "--epochs", "0+1",
+      "--out", "{d}/ft"], "--base does not go with --photos"),
+    ("finetune-photos-without-photos",
+     ["finetune", "--photos", "{d}/folder", "--epochs", "0+1", "--out", "{d}/ft"],
+     "no photo"),
 ]
 
 

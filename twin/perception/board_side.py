@@ -16,7 +16,7 @@ import numpy as np
 
 from twin.perception.projection import BoardImageGeometry, geometry_from_corners
 
-__all__ = ["SIDES", "near_side", "turned", "turned_squares"]
+__all__ = ["SIDES", "as_seen", "near_side", "turned", "turned_squares"]
 
 #: The sides, in the order of :func:`near_side`'s answer: the edge of rank 1 (White's side),
 #: of the h-file, of rank 8 (Black's side), of the a-file.
@@ -50,3 +50,16 @@ def turned_squares(geometry: BoardImageGeometry, turned_geometry: BoardImageGeom
     if len(set(index.tolist())) != 64:
         raise ValueError("the turned board's squares do not cover the board's one to one")
     return index
+
+
+def as_seen(geometry: BoardImageGeometry, any_side: bool = True
+            ) -> tuple[BoardImageGeometry, np.ndarray]:
+    """Return the geometry the crops are cut from and ``at`` (``at[square]``: the square of that
+    geometry over ``square``): the board turned so that its edge nearest the camera is rank 1's
+    (``any_side``), else the board as labelled (``at`` the identity)."""
+    side = near_side(geometry) if any_side else 0
+    if side == 0:
+        return geometry, np.arange(64)
+    view = turned(geometry, side)
+    return view, turned_squares(geometry, view)
+

@@ -195,9 +195,7 @@ class Recognizer:
         t0 = time.perf_counter()
         # Crops are cut from the board turned so that the edge nearest the camera is rank 1's
         # (twin.perception.board_side); ``at[sq]`` is the turned board's square over ``sq``.
-        side = board_side.near_side(geometry) if self.any_side else 0
-        view = board_side.turned(geometry, side)
-        at = board_side.turned_squares(geometry, view) if side else np.arange(64)
+        view, at = board_side.as_seen(geometry, self.any_side)
         occ_crops = crops.occupancy_crops(image, view)
         t1 = time.perf_counter()
         p_occ = self.occupancy.predict_proba(occ_crops)[:, self.occupancy.classes.index("occupied")]

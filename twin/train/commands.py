@@ -90,13 +90,22 @@ def register(subparsers) -> None:
     p.set_defaults(func=_cmd_train)
 
     f = subparsers.add_parser(
-        "finetune", help="fine-tune a checkpoint on a piece-square set (the paper's protocol)",
-        description="Fine-tune on the piece-square set (twin datagen piece-square, or real photos "
-        "named img_C{c}_R{r}_r{k}.png): the key squares' sub-images train, the rest is cut 20:80 "
-        "into validation and test; the best checkpoint is evaluated on the test set, on S and, "
-        "with --game, on G.")
-    f.add_argument("--data", required=True, metavar="DIR", help="piece-square photo folder")
-    f.add_argument("--base", required=True, metavar="CHECKPOINT", help="checkpoint to start from")
+        "finetune", help="fine-tune a checkpoint on a piece-square set (the paper's protocol), "
+        "or both classifiers on labelled photos (--photos)",
+        description="With --data and --base: fine-tune on the piece-square set (twin datagen "
+        "piece-square, or real photos named img_C{c}_R{r}_r{k}.png): the key squares' sub-images "
+        "train, the rest is cut 20:80 into validation and test; the best checkpoint is evaluated "
+        "on the test set, on S and, with --game, on G. With --photos: fine-tune both classifiers "
+        "(--models, default the shipped ones) on a handful of labelled photos in chesscog's "
+        "layout (NAME.png with NAME.json: fen, corners), some held out and read before and after.")
+    f.add_argument("--data", default=None, metavar="DIR", help="piece-square photo folder")
+    f.add_argument("--base", default=None, metavar="CHECKPOINT", help="checkpoint to start from")
+    f.add_argument("--photos", default=None, metavar="DIR",
+                   help="labelled photos in chesscog's layout (instead of --data and --base)")
+    f.add_argument("--models", default=None, metavar="DIR",
+                   help="with --photos: the classifiers to start from (default: the shipped)")
+    f.add_argument("--holdout", type=positive_int, default=None, metavar="N",
+                   help="with --photos: photos held out to read before and after (a third)")
     f.add_argument("--key-squares", choices=("3x3", "4x4"), default="4x4")
     f.add_argument("--train-set", choices=("d", "d+r", "d+rr"), default="d")
     f.add_argument("--game", default=None, metavar="DIR",
@@ -143,6 +152,13 @@ def _cmd_finetune(args: argparse.Namespace) -> int:
         raise TrainOptionError("twin finetune runs in one process: start it without torchrun "
                                "(twin train runs under torchrun)")
     check_output_folder(args.out)  # every check before torch is imported
+    if args.photos is not None:
+        return _finetune_photos(args)
+    if args.data is None or args.base is None:
+        raise TrainOptionError("twin finetune needs --data and --base (a piece-square set), "
+                               "or --photos (labelled photos)")
+    if args.models is not None or args.holdout is not None:
+        raise TrainOptionError("--models and --holdout belong to --photos")
     check_input_folder(args.data, "--data")
     if args.game is not None:
         check_input_folder(args.game, "--game")
@@ -167,3 +183,40 @@ def _cmd_finetune(args: argparse.Namespace) -> int:
         else f"accuracy: test {acc('test')}  S {acc('S')}  G {acc('G')}",
         f"results: {args.out}/results.json"])
     return 0
+
+
+def _finetune_photos(args: argparse.Namespace) -> int:
+    from twin.train.options import check_input_folder
+
+    for name in ("data", "base", "game"):
+        if getattr(args, name) is not None:
+            raise TrainOptionError(f"--{name} does not go with --photos")
+    if args.resume:
+        raise TrainOptionError("--resume does not go with --photos: a few photos train in "
+                               "minutes; start again in a new --out")
+    check_input_folder(args.photos, "--photos")
+    from twin.train.photo_finetune import finetune_photos
+
+    defaults = {"seed": 0, "batch_size": 32, "lr_head": 1e-3, "lr_all": 1e-4, "device": "cpu"}
+    given = {k: d if getattr(args, k, None) is None else getattr(args, k)
+             for k, d in defaults.items()}
+    if given["device"] == "auto":
+        given["device"] = "cpu"
+    r = finetune_photos(args.photos, args.out, models=args.models, holdout=args.holdout,
+                        epochs=args.epochs, progress=not args.no_progress, **given)
+
+    def line(when: str) -> str:
+        read = r[when]["read"]
+        return (f"{when:6s}: squares {read['valid']['squares']:.2%} / boards "
+                f"{read['valid']['boards']:.0%} (valid decoder), {read['argmax']['squares']:.2%}"
+                f" / {read['argmax']['boards']:.0%} (argmax); occupancy crops "
+                f"{r[when]['occupancy']['accuracy']:.2%}, piece crops "
+                f"{r[when]['piece']['accuracy']:.2%}")
+
+    _print(r, args.json, [
+        f"fine-tuned both classifiers on {len(r['train'])} photos, epochs "
+        f"{r['epochs'][0]}+{r['epochs'][1]}; held out: {', '.join(r['held_out'])}",
+        line("before"), line("after"),
+        f"models: {args.out} (--models {args.out}); results: {args.out}/results.json"])
+    return 0
+
