@@ -28,9 +28,9 @@ from twin.perception.legality import (Halt, MoveFound, NoChange, Retry, check_po
 from twin.robot.verify import tilt_deg
 from twin.scenes.builder import TwinScene
 
-#: Readings after a failed step 1 before the robot halts (the real robot: another exposure,
-#: then a side view).
-MAX_RETRIES = 2
+#: Readings after a failed step 1 before the robot halts (the real robot: the side views, then
+#: another exposure; :data:`twin.game.sight.READINGS`).
+MAX_RETRIES = 3
 #: A piece tilted further than this lies down: it is not standing on its square (deg).
 STANDING_TILT_DEG = 30.0
 #: A piece whose base is this close to the board's surface stands on the board (m).

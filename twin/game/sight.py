@@ -6,14 +6,15 @@ believes (its localized pose) into the image, and recognizes the placement with 
 classifiers (:class:`twin.perception.recognize.Recognizer`: crops, occupancy, pieces, decode).
 What it returns is only the placement; :func:`twin.game.perceive.perceive` checks it.
 
-The readings follow the real robot's retries: the ``ready`` view first, then a side view, then
-the ``ready`` view again at another exposure (:data:`READINGS`). Given the robot (``runner``),
-the arm goes to a side view's pose, the hand camera takes the image there, and the arm comes
-back to the ready pose: the trip is simulated and its seconds counted. Without it (tests), the
-side view is rendered from its fixed camera, the arm left at rest. A retry decides on the evidence of all the
-turn's readings so far (their log-likelihoods added, as if their errors were independent: the
-ready view at another exposure is not independent of the first, so the sum overstates the
-certainty a little; the games count every undetected error, which is how that is checked).
+The readings follow the real robot's retries: the ``ready`` view first, then the side views
+(left, then right), then the ``ready`` view again at another exposure (:data:`READINGS`).
+Given the robot (``runner``), the arm goes to a side view's pose, the hand camera takes the
+image there, and the arm comes back to the ready pose: the trip is simulated and its seconds
+counted. Without it (tests), the side view is rendered from its fixed camera, the arm left at
+rest. A retry decides on the evidence of all the turn's readings so far (their log-likelihoods
+added, as if their errors were independent: the ready view at another exposure is not
+independent of the first, so the sum overstates the certainty a little; the games count every
+undetected error, which is how that is checked).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from twin import config
 from twin.scenes.builder import TwinScene
 
 #: (view, exposure factor on the metered one) of each reading in turn.
-READINGS = (("ready", 1.0), ("side_left", 1.0), ("ready", 0.7))
+READINGS = (("ready", 1.0), ("side_left", 1.0), ("side_right", 1.0), ("ready", 0.7))
 #: The capture size of the real robot's camera (the ZED2's HD1080).
 CAPTURE_SIZE = (config.CAMERA_WIDTH, config.CAMERA_HEIGHT)
 
