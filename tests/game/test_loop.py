@@ -184,3 +184,17 @@ def test_a_halted_game_cannot_be_resumed(tmp_path):
     play(_settings("startpos", 4, white="human", black="robot"), tmp_path, human=TwoMoves())
     with pytest.raises(GameError, match="halted at ply 1"):
         play(_settings("startpos", 4, white="human", black="robot"), tmp_path, resume=True)
+
+
+def test_a_move_the_robot_cannot_plan_halts_the_game_with_the_reason(tmp_path, monkeypatch):
+    from twin.kinematics.errors import UnreachablePoseError
+
+    def unreachable(*args, **kwargs):
+        raise UnreachablePoseError("the hand cannot point down at [0.1, 0.2, 0.05]")
+
+    monkeypatch.setattr("twin.robot.move.execute_move", unreachable)
+    summary = play(_settings(chess.STARTING_FEN, 2), tmp_path)
+    assert summary["plies"] == 1 and "cannot be planned" in summary["halted"]
+    last = _log(tmp_path)[-1]
+    assert last["move"]["success"] is False and "cannot point down" in last["halt"]
+    assert (tmp_path / "summary.json").is_file()

@@ -130,7 +130,8 @@ def human_turn(table: Table, board: chess.Board, ply: int, rng: np.random.Genera
 def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | None]:
     """Think, move in physics, verify and explain the robot's ply (``board`` pushed on success)."""
     from twin.game.recovery import recover
-    from twin.robot.move import execute_move
+    from twin.kinematics.errors import UnreachablePoseError
+    from twin.robot.move import MoveReport, execute_move
     from twin.robot.verify import piece_positions
 
     wall, sim = wallclock.perf_counter(), table.runner.time
@@ -141,9 +142,15 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     text = _explain(table, board, move, evaluation)
     start, start_sim = wallclock.perf_counter(), table.runner.time
     before = piece_positions(table.runner.scene)
-    report = execute_move(table.runner, board, move, registry=table.registry, world=table.world)
-    # A failed grasp: look, and try again where the board allows (twin.game.recovery).
-    report, attempts = recover(table, board, move, report, before)
+    try:
+        report = execute_move(table.runner, board, move, registry=table.registry,
+                              world=table.world)
+        # A failed grasp: look, and try again where the board allows (twin.game.recovery).
+        report, attempts = recover(table, board, move, report, before)
+    except UnreachablePoseError as exc:  # no plan (the arm stays where it was): a halt
+        report = MoveReport(board.fen(), move.uci(), facts["code"], facts["kind"],
+                            error=f"the move cannot be planned: {exc}")
+        attempts = []
     execution = wallclock.perf_counter() - start
     execution_sim = table.runner.time - start_sim
     tried = [g["success"] for a in attempts for s in a.get("steps", ()) if (g := s["grasp"])]
