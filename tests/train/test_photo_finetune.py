@@ -71,7 +71,8 @@ def test_labels_are_read_and_bad_ones_named(photos, tmp_path):
 def test_the_split_holds_photos_out_and_refuses_too_few(photos):
     listed = read_labelled_photos(photos)
     train, held = split_photos(listed, None, seed=0)
-    assert len(held) == 1 and len(train) == 2 and not {p.name for p in train} & {p.name for p in held}
+    assert len(held) == 1 and len(train) == 2
+    assert not {p.name for p in train} & {p.name for p in held}
     assert split_photos(listed, None, seed=0) == (train, held)  # the seed decides
     with pytest.raises(TrainingDataError, match="--holdout between 1 and 2"):
         split_photos(listed, 3, seed=0)

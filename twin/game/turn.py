@@ -179,8 +179,9 @@ def robot_turn(table: Table, board: chess.Board, ply: int) -> tuple[dict, str | 
     record["recognized_placement"] = seen
     # A piece set down on its square, upright, but further off its centre than the place
     # tolerance, a neighbour pushed that still stands on its own, or a captured piece that
-    # bounced out of the box onto the table: the board still shows the position meant, as the real robot would see it, so the game goes on (the look decides)
-    # and the faults are recorded; anything else that the truth finds wrong halts.
+    # bounced out of the box onto the table: the board still shows the position meant, as the
+    # real robot would see it, so the game goes on (the look decides) and the faults are
+    # recorded; anything else that the truth finds wrong halts.
     holds = bool(report.verification and report.verification.position_holds)
     record["verified"] = bool((report.success or holds) and seen == expected.board_fen())
     record["verification"] = report.verification.to_dict() if report.verification else None

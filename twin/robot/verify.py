@@ -146,7 +146,8 @@ def verify_position(
                                     f"{chess.square_name(target)}")
         elif name in registry.captured:
             if not in_capture_box(pos):
-                where = "over " + chess.square_name(square) if square is not None else "off the squares"
+                where = ("off the squares" if square is None
+                         else "over " + chess.square_name(square))
                 problems.append(f"captured {name} is not in the capture box ({where})")
                 if square is None:
                     result.outside_box_mm[name] = 1000 * float(
