@@ -82,3 +82,29 @@ def test_line_samples_are_seeded_ahead_and_converge_in_about_one_step(ik, monkey
     assert len(steps) <= 1.3 * samples
     for q, point in zip(path.q, np.linspace(start, end, samples + 1)):
         assert np.linalg.norm(ik.site_pose(q)[0] - point) < 3e-5  # every sample on its point
+
+
+def test_a_relaxed_line_takes_a_sample_the_strict_ik_stalls_near(ik, monkeypatch) -> None:
+    from twin.robot import cartesian
+
+    yaw = motion_config.HAND_YAW
+    start = np.array([0.05, 0.42, 0.13])
+    end = np.array([0.05, 0.42, 0.05])
+    q0 = ik.solve(start, yaw)
+    strict = ik.solve
+    tolerances = []
+
+    def stalling(point, yaw, seed=None, **kw):  # the strict solve stalls below 9 cm
+        tolerances.append(kw.get("position_tolerance"))
+        if point[2] < 0.09 and kw.get("position_tolerance") is None:
+            raise UnreachablePoseError("1.3 mm away, not converging")
+        return strict(point, yaw, seed, **kw)
+
+    monkeypatch.setattr(ik, "solve", stalling)
+    with pytest.raises(UnreachablePoseError, match="not converging"):
+        solve_line(ik, start, end, yaw, q0)
+    path = solve_line(ik, start, end, yaw, q0, relaxed=True)
+    assert path.length == pytest.approx(0.08)
+    assert cartesian.RELAXED_POSITION_TOLERANCE in tolerances
+    position, _ = ik.site_pose(path.q[-1])
+    assert np.linalg.norm(position - end) < cartesian.RELAXED_POSITION_TOLERANCE

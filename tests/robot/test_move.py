@@ -186,3 +186,29 @@ def test_the_report_as_json_and_its_summary() -> None:
     failed = MoveReport(chess.STARTING_FEN, "e2e4", "e2e400000", "slide", error="it fell")
     assert summary(failed).endswith(": it fell") and "FAILED" in summary(failed)
     assert failed.to_dict()["fen_after"] is None
+
+
+def test_a_step_no_strict_plan_reaches_is_planned_with_relaxed_lines(monkeypatch) -> None:
+    from twin.kinematics.errors import UnreachablePoseError
+    from twin.robot.move import plan_chains
+    from twin.robot.registry import PieceRegistry
+    from twin.robot.runner import MotionRunner
+    from twin.robot.world_model import WorldModel
+    from twin.scenes.builder import build_scene
+
+    runner = MotionRunner(build_scene())
+    plan = runner.planner.plan
+    seen = []
+
+    def strict_fails(chain, q, penalty=None, **kw):
+        seen.append(runner.planner.relaxed_lines)
+        if not runner.planner.relaxed_lines:
+            raise UnreachablePoseError("the hand cannot point down: not converging")
+        return plan(chain, q, penalty, **kw)
+
+    monkeypatch.setattr(runner.planner, "plan", strict_fails)
+    board = chess.Board()
+    planned = plan_chains(runner, board, chess.Move.from_uci("e2e4"),
+                          PieceRegistry.from_scene(runner.scene), WorldModel.oracle(runner.scene))
+    assert [kind for _, kind in planned] == ["slide"]
+    assert seen == [False, False, True] and runner.planner.relaxed_lines is False

@@ -181,6 +181,9 @@ class ArmPlanner:
                  hand_yaws: tuple[float, ...] = YAWS) -> None:
         self.ik = ik or HandIK()
         self.memo = _Memo()
+        #: Whether lines may be solved relaxed (:func:`twin.robot.cartesian.solve_line`): set
+        #: by :func:`twin.robot.move.plan_chains` for a step no strict plan reaches.
+        self.relaxed_lines = False
         self.seeds = tuple(np.asarray(s, dtype=float) for s in seeds)
         self.hand_yaws = tuple(hand_yaws)
         self.set_board_yaw(board_yaw)
@@ -225,8 +228,11 @@ class ArmPlanner:
                    q_start: np.ndarray) -> JointPath:
         """Return :func:`twin.robot.cartesian.solve_line` of a line, remembered."""
         start, end, q_start = (np.asarray(a, dtype=float) for a in (start, end, q_start))
-        return self.memo.get(self.memo.key("line", start, end, float(yaw), q_start),
-                             lambda: solve_line(self.ik, start, end, yaw, q_start))
+        relaxed = self.relaxed_lines
+        return self.memo.get(self.memo.key("line" + "_relaxed" * relaxed, start, end,
+                                           float(yaw), q_start),
+                             lambda: solve_line(self.ik, start, end, yaw, q_start,
+                                                relaxed=relaxed))
 
     def _follow(self, items: tuple[Item, ...], q0: np.ndarray, yaw: float,
                 anchor_end: bool = False) -> list[PlannedItem]:

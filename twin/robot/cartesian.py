@@ -28,6 +28,12 @@ MAX_JOINT_STEP = 0.12
 #: Default smallest distance (rad) of every joint from its limits along a path (the IK keeps
 #: :data:`twin.kinematics.hand.LIMIT_CLEARANCE`; this catches solutions that ignored it).
 MIN_LIMIT_MARGIN = 0.005
+#: A sample the IK does not bring within its strict tolerances (20 um, 0.01 deg) may, when a
+#: line is solved ``relaxed``, stand this far from the line (m, rad): the IK near the robot's
+#: base stalls a millimetre or two from a point the hand reaches all but exactly (a rook on c1,
+#: the hand at 135 deg: 1.3 mm), which no grasp notices.
+RELAXED_POSITION_TOLERANCE = 0.0025
+RELAXED_ROTATION_TOLERANCE = 0.01
 
 
 def limit_margin(ik: HandIK, q: np.ndarray) -> float:
@@ -47,6 +53,7 @@ def solve_line(
     spacing: float = motion_config.LINE_SAMPLE_SPACING,
     tolerance: float = motion_config.LINE_TOLERANCE,
     min_margin: float = MIN_LIMIT_MARGIN,
+    relaxed: bool = False,
 ) -> JointPath:
     """Return the joint path that moves the TCP along a straight line, hand pointing down.
 
@@ -59,6 +66,8 @@ def solve_line(
         spacing: Largest distance between IK samples (m).
         tolerance: Largest distance of the TCP from the line between samples (m).
         min_margin: Smallest allowed distance of a joint from its limits (rad).
+        relaxed: Accept a sample within :data:`RELAXED_POSITION_TOLERANCE` and
+            :data:`RELAXED_ROTATION_TOLERANCE` where the strict solve fails.
 
     Raises:
         UnreachablePoseError: If the line cannot be followed (see the module docstring).
@@ -74,7 +83,14 @@ def solve_line(
         # Seeded where the last two samples point (the line bends the joint path only slowly,
         # so a sample converges in about one iteration instead of two), pulled to the last one.
         seed = qs[-1] if len(qs) < 2 else 2.0 * qs[-1] - qs[-2]
-        q = ik.solve(point, yaw, seed, posture=qs[-1], max_iterations=LINE_IK_ITERATIONS)
+        try:
+            q = ik.solve(point, yaw, seed, posture=qs[-1], max_iterations=LINE_IK_ITERATIONS)
+        except UnreachablePoseError:
+            if not relaxed:
+                raise
+            q = ik.solve(point, yaw, seed, posture=qs[-1], max_iterations=LINE_IK_ITERATIONS,
+                         position_tolerance=RELAXED_POSITION_TOLERANCE,
+                         rotation_tolerance=RELAXED_ROTATION_TOLERANCE)
         step = float(np.abs(q - qs[-1]).max())
         if step > MAX_JOINT_STEP:
             raise UnreachablePoseError(

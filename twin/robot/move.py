@@ -210,6 +210,18 @@ def collision_penalty(runner: MotionRunner, piece: str, piece_type: chess.PieceT
     return penalty
 
 
+def _plan_step(runner: MotionRunner, step, name: str, pose, source_xy, chain, q, penalty,
+               offset) -> tuple[PlannedChain, object]:
+    """Plan a step's chain; a slide no arm configuration can follow is tried as a hop."""
+    try:
+        return runner.planner.plan(chain, q, penalty), chain
+    except UnreachablePoseError:
+        if step.kind != "slide":
+            raise
+        hop = step_chain(step, name, pose, source_xy=source_xy, as_hop=True, offset=offset)
+        return runner.planner.plan(hop, q, penalty), hop
+
+
 def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
                 registry: PieceRegistry, world: WorldModel) -> list[tuple[PlannedChain, str]]:
     """Plan every step of a legal move from the robot's belief, from the arm's configuration.
@@ -218,7 +230,10 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
     piece stands, its compensation); the runner's :attr:`~MotionRunner.arm_error` (the
     simulated arm's own positioning error, zero by default) is added as the real arm would add
     it. Each step's plan is chosen among the planner's candidates by its collisions with the
-    pieces as the earlier steps leave them (:func:`collision_penalty`).
+    pieces as the earlier steps leave them (:func:`collision_penalty`). A step that no plan
+    reaches is planned again with relaxed lines (samples within
+    :data:`twin.robot.cartesian.RELAXED_POSITION_TOLERANCE` of the line where the strict IK
+    stalls).
 
     Returns:
         (planned chain, how it is carried out) per step.
@@ -245,12 +260,16 @@ def plan_chains(runner: MotionRunner, board: chess.Board, move: chess.Move,
         penalty = collision_penalty(runner, name, step.piece.piece_type, before, dict(overrides),
                                     q_after=runner.home if last else None, piece_final=final)
         try:
-            result = runner.planner.plan(chain, q, penalty)
+            result, chain = _plan_step(runner, step, name, pose, source_xy, chain, q, penalty,
+                                       offset)
         except UnreachablePoseError:
-            if step.kind != "slide":
-                raise
-            chain = step_chain(step, name, pose, source_xy=source_xy, as_hop=True, offset=offset)
-            result = runner.planner.plan(chain, q, penalty)
+            # No strict plan: lines whose IK stalls within millimetres of them may do.
+            runner.planner.relaxed_lines = True
+            try:
+                result, chain = _plan_step(runner, step, name, pose, source_xy, chain, q,
+                                           penalty, offset)
+            finally:
+                runner.planner.relaxed_lines = False
         planned.append((result, chain.kind))
         book.apply(step, name)
         overrides[name] = final
