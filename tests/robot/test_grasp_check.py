@@ -56,3 +56,24 @@ def test_a_plausible_opening_without_contacts_fails(scene) -> None:
 
 def test_a_piece_on_the_board_is_not_held(scene) -> None:
     assert not still_held(scene.model, scene.data, "Pe2", chess.PAWN)
+
+
+def test_fingers_on_a_wider_part_of_the_piece_hold_it_unless_something_else_stops_them(
+        scene, monkeypatch) -> None:
+    from twin.robot import grasp_check
+
+    hi = grasp_geometry.expected_opening(chess.ROOK) + BLOCKED_TOLERANCE
+    wide = (hi + grasp_check.widest_opening(chess.ROOK)) / 2  # the rook's base, say
+    monkeypatch.setattr(grasp_check, "finger_contacts", lambda *a: (True, True))
+    monkeypatch.setattr(grasp_check, "touches_other", lambda *a: False)
+    assert assess_grasp(scene.model, scene.data, "Ra1", chess.ROOK, wide).success
+    too_wide = grasp_check.widest_opening(chess.ROOK) + 0.001
+    assert "blocked" in assess_grasp(scene.model, scene.data, "Ra1", chess.ROOK, too_wide).reason
+    monkeypatch.setattr(grasp_check, "touches_other", lambda *a: True)  # on a neighbour too
+    assert "blocked" in assess_grasp(scene.model, scene.data, "Ra1", chess.ROOK, wide).reason
+
+
+def test_nothing_but_the_piece_touches_the_open_fingers_of_the_start_pose(scene) -> None:
+    from twin.robot.grasp_check import touches_other
+
+    assert not touches_other(scene.model, scene.data, "Pe2")

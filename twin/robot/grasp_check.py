@@ -4,8 +4,11 @@ A grasp succeeds when, after the force-limited close, both fingers touch the pie
 where a piece of that type stops them: no closer than the V notch's opening on the piece's grip
 band less :data:`~twin.core.motion_config.GRASP_GAP_TOLERANCE` (closed further: nothing, or too
 little, between them) and no wider than the opening on its widest part at the pad's height plus
-:data:`BLOCKED_TOLERANCE` (stopped early: on something else). Before the fingers let it go, a
-carried piece must still be in the hand (:func:`still_held`).
+:data:`BLOCKED_TOLERANCE` (stopped early: on something else). Wider than that, the fingers hold
+the piece all the same when both touch it, neither touches anything else and the gap is no
+wider than the piece at its widest (the belief's height or a tilt put the pads on a wider part
+of it); anything else stopped them (blocked). Before the fingers let it go, a carried piece must
+still be in the hand (:func:`still_held`).
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import chess
 import mujoco
 import numpy as np
 
+from twin import config
 from twin.core import grasp_geometry, motion_config
 from twin.scenes.builder import PANDA_PREFIX, piece_body_name
 
@@ -87,6 +91,25 @@ def finger_contacts(model: mujoco.MjModel, data: mujoco.MjData, piece: str) -> t
     return touching[left], touching[right]
 
 
+def touches_other(model: mujoco.MjModel, data: mujoco.MjData, piece: str) -> bool:
+    """Return whether a finger touches anything but the piece (another piece, the board)."""
+    body = model.body(piece_body_name(piece)).id
+    fingers = {model.body(PANDA_PREFIX + "left_finger").id,
+               model.body(PANDA_PREFIX + "right_finger").id}
+    hand = model.body(PANDA_PREFIX + "hand").id
+    for c in data.contact[: data.ncon]:
+        b1, b2 = model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]
+        for finger, other in ((b1, b2), (b2, b1)):
+            if finger in fingers and other not in fingers | {body, hand}:
+                return True
+    return False
+
+
+def widest_opening(piece_type: chess.PieceType) -> float:
+    """The finger joint position on a piece at its widest (its base's diameter), m."""
+    return grasp_geometry.finger_opening(config.PIECE_DIMENSIONS[piece_type][1] / 2)
+
+
 def assess_grasp(model: mujoco.MjModel, data: mujoco.MjData, piece: str,
                  piece_type: chess.PieceType, opening: float) -> GraspOutcome:
     """Judge a grasp from the fingers' opening and contacts.
@@ -104,7 +127,8 @@ def assess_grasp(model: mujoco.MjModel, data: mujoco.MjData, piece: str,
     if opening < lo:
         reason = (f"the fingers closed to {opening * 2000:.1f} mm, narrower than the "
                   f"{chess.piece_name(piece_type)} allows: nothing between them")
-    elif opening > hi:
+    elif opening > hi and not (left and right and opening <= widest_opening(piece_type)
+                               and not touches_other(model, data, piece)):
         reason = f"the fingers stopped at {opening * 2000:.1f} mm, wider than the piece: blocked"
     elif not (left and right):
         reason = "the fingers do not both touch the piece"
