@@ -103,7 +103,7 @@ def main(argv=None) -> int:
               file=sys.stderr)
         return 2
     from twin.files import write_json_atomic
-    from twin.machine import machine_info
+    from twin.machine import commit, machine_info
     from twin.train.options import parse_epochs
     from twin.train.photo_finetune import finetune_photos
 
@@ -122,7 +122,8 @@ def main(argv=None) -> int:
         shutil.rmtree(runs)
     r = finetune_photos(photos, runs, holdout=args.holdout, epochs=epochs, seed=args.seed,
                         progress=False)
-    result = {"benchmark": "photo_adaptation", "machine": machine_info(), "command": sys.argv,
+    result = {"benchmark": "photo_adaptation", "machine": machine_info(), "commit": commit(),
+              "command": sys.argv,
               "materials": CLUB_SET, "processing": PROCESSING, "photos": args.photos, "holdout": args.holdout,
               "size": list(size), "epochs": list(epochs), "seed": args.seed,
               "train": r["train"], "held_out": r["held_out"], "sizes": r["sizes"],

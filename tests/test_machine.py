@@ -25,3 +25,15 @@ def test_machine_info_reports_this_machine_as_json(monkeypatch):
 def test_an_unset_gl_back_end_is_reported_as_none(monkeypatch):
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     assert machine_info()["MUJOCO_GL"] is None
+
+
+def test_the_commit_is_this_checkout_s_or_none_outside_one(tmp_path):
+    import subprocess
+
+    from twin.machine import commit
+
+    here = commit()
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], text=True,
+                          capture_output=True).stdout.strip()
+    assert here is not None and here.split("+")[0] == head
+    assert commit(tmp_path) is None

@@ -25,3 +25,22 @@ def machine_info() -> dict:
     return {"platform": platform.platform(), "python": sys.version.split()[0], "cpu": cpu,
             "cpu_count": os.cpu_count(), "load_average_1m": load,
             "MUJOCO_GL": os.environ.get("MUJOCO_GL")}
+
+
+def commit(root: str | os.PathLike | None = None) -> str | None:
+    """Return the short commit of the checkout at ``root`` (default: this package's), with
+    ``+dirty`` when tracked files have changed; None outside a git checkout."""
+    import subprocess
+
+    cwd = Path(root) if root is not None else Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=cwd, text=True,
+                              capture_output=True, timeout=10)
+        if head.returncode != 0 or not head.stdout.strip():
+            return None
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=cwd, text=True, capture_output=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+

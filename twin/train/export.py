@@ -18,11 +18,11 @@ import datetime as _dt
 import json
 import os
 import shutil
-import subprocess
 from collections.abc import Callable
 from pathlib import Path
 
 from twin.files import sha256_file, write_json_atomic
+from twin.machine import commit
 from twin.perception.classifier import load_checkpoint
 from twin.perception.recognize import find_checkpoint
 from twin.perception.shipped import CARD_JSON, CARD_MARKDOWN, TASKS
@@ -42,15 +42,6 @@ def _json(path: Path) -> dict:
         return json.loads(path.read_text()) if path.is_file() else {}
     except (OSError, ValueError):
         return {}
-
-
-def _commit() -> str | None:
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], text=True, timeout=10,
-                             capture_output=True, cwd=Path(__file__).resolve().parent)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None if out.returncode == 0 else None
 
 
 def _recipe(run: Path, meta: dict) -> dict:
@@ -148,7 +139,7 @@ def export_models(runs: str | os.PathLike, out: str | os.PathLike, *, half: bool
     folders = [n.get("data") for n in run_notes if n.get("data") and Path(n["data"]).is_dir()]
     trained_on = folders[0] if folders else data
     history = list((previous_card or {}).get("history", []))
-    history.append({"date": _dt.date.today().isoformat(), "commit": _commit(),
+    history.append({"date": _dt.date.today().isoformat(), "commit": commit(),
                     "notes": notes or [],
                     "recipes": {task: _recipe(src.parent if src.name == "best" else src,
                                               metas[task]) for task, src in sources.items()}})
