@@ -124,14 +124,20 @@ def check_settings(folder: Path, wanted: dict) -> None:
 
 
 def recorded_game(games: list[dict], plies: int) -> dict | None:
-    """Return the game to record: the longest that played ``plies`` plies without a halt (the
-    lowest seed among equals), else the longest game (one without a halt first); None: none."""
+    """Return the game to record: of those that played ``plies`` plies without a halt, one
+    whose grasps all held first, then the longest (the lowest seed among equals); else the
+    longest game (one without a halt first); None: none."""
     played = [g for g in games if g.get("plies") is not None]
     full = [g for g in played if g["plies"] >= plies and not g.get("halted")]
     pool = full or played
     if not pool:
         return None
-    return min(pool, key=lambda g: (-g["plies"], bool(g.get("halted")), g["seed"]))
+
+    def held(g: dict) -> bool:
+        return g.get("grasps") is not None and g.get("grasps_ok") == g.get("grasps")
+
+    return min(pool, key=lambda g: (not held(g) if full else False, -g["plies"],
+                                    bool(g.get("halted")), g["seed"]))
 
 
 def targets(game: dict, plies: int) -> dict:

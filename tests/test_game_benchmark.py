@@ -104,6 +104,10 @@ def test_recorded_game_prefers_a_full_game_without_a_halt():
     assert bench.recorded_game(games, 90)["seed"] == 0  # none full: the longest game
     short = [{"seed": 0, "plies": 30, "halted": "x"}, {"seed": 1, "plies": 30, "halted": None}]
     assert bench.recorded_game(short, 80)["seed"] == 1  # equal length: the one without a halt
+    # Among full games, one whose grasps all held before a longer one that failed a grasp.
+    mixed = [{"seed": 1, "plies": 84, "halted": None, "grasps": 53, "grasps_ok": 52},
+             {"seed": 2, "plies": 80, "halted": None, "grasps": 50, "grasps_ok": 50}]
+    assert bench.recorded_game(mixed, 80)["seed"] == 2
     assert bench.recorded_game([{"seed": 4, "plies": None}], 80) is None
     assert bench.recorded_game([], 80) is None
 
