@@ -345,7 +345,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     import torch
 
-    from twin.machine import machine_info
+    from twin.machine import commit, machine_info
 
     if args.train_threads is not None:
         torch.set_num_threads(args.train_threads)
@@ -353,6 +353,7 @@ def main(argv: list[str] | None = None) -> int:
     command = sys.argv if argv is None else ["architectures.py", *argv]
     sizes = sorted({hw for _, hw in cells})
     start = time.perf_counter()
+    head = commit()  # the checkout the cells run
     print(f"cutting crops: train {args.max_train} and val {args.max_val} images, sizes "
           f"{', '.join(f'{h}x{w}' for h, w in sizes)}", flush=True)
     train, train_facts = cut_crops(args.data, "train", args.task, args.max_train, sizes)
@@ -377,7 +378,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{row['train_seconds']:.0f} s ({row['train_crops_per_s']:.1f}/s), val accuracy "
               f"{row['val_accuracy']:.2%}", flush=True)
     wall = time.perf_counter() - start
-    results = {"machine": machine_info(), "command": command, "torch": torch.__version__,
+    results = {"machine": machine_info(), "commit": head, "command": command,
+               "torch": torch.__version__,
                "settings": settings, "wall_s": round(wall, 1), "rows": rows}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=1) + "\n")
