@@ -197,11 +197,9 @@ def _finetune_photos(args: argparse.Namespace) -> int:
     check_input_folder(args.photos, "--photos")
     from twin.train.photo_finetune import finetune_photos
 
-    defaults = {"seed": 0, "batch_size": 32, "lr_head": 1e-3, "lr_all": 1e-4, "device": "cpu"}
+    defaults = {"seed": 0, "batch_size": 32, "lr_head": 1e-3, "lr_all": 1e-4, "device": "auto"}
     given = {k: d if getattr(args, k, None) is None else getattr(args, k)
              for k, d in defaults.items()}
-    if given["device"] == "auto":
-        given["device"] = "cpu"
     r = finetune_photos(args.photos, args.out, models=args.models, holdout=args.holdout,
                         epochs=args.epochs, progress=not args.no_progress, **given)
 

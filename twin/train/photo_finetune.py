@@ -211,7 +211,7 @@ def _scores(models_dir, photos, arrays_by_task) -> dict:
 def finetune_photos(folder: str | os.PathLike, out: str | os.PathLike, *,
                     models: str | os.PathLike | None = None, holdout: int | None = None,
                     epochs: tuple[int, int] = (3, 3), seed: int = 0, batch_size: int = 32,
-                    lr_head: float = 1e-3, lr_all: float = 1e-4, device: str = "cpu",
+                    lr_head: float = 1e-3, lr_all: float = 1e-4, device: str = "auto",
                     progress: bool = True) -> dict:
     """Fine-tune both classifiers on labelled photos (see the module docstring).
 
