@@ -89,23 +89,14 @@ def failed_step(report) -> int | None:
     return None
 
 
-def _done_anyway(table, board: chess.Board, move: chess.Move, report, index: int,
+def _done_anyway(table, board: chess.Board, move: chess.Move, steps, report, index: int,
                  before: dict) -> None:
     """The board shows the move done: book the failed step as done and verify from the truth."""
-    from twin.robot.verify import verify_position
+    from twin.robot.move import verify_move
 
-    steps = plan_move(board, move)
-    name = report.steps[index].piece
-    table.registry.apply(steps[index], name)
-    after = board.copy(stack=False)
-    after.push(move)
-    handled = {s.piece for s in report.steps}
-    report.verification = verify_position(table.runner.scene, table.registry, after, before,
-                                          handled)
-    report.success = report.verification.success
-    report.error = "; ".join(report.verification.problems)
-    if report.success:
-        report.fen_after = after.fen()
+    table.registry.apply(steps[index], report.steps[index].piece)
+    verify_move(table.runner, report, board, move, table.registry, before,
+                {s.piece for s in report.steps})
 
 
 def recover(table, board: chess.Board, move: chess.Move, report, before: dict):
@@ -125,6 +116,7 @@ def recover(table, board: chess.Board, move: chess.Move, report, before: dict):
     """
     from twin.robot.move import execute_move
 
+    steps = plan_move(board, move)
     attempts: list[dict] = []
     while len(attempts) < MAX_REGRASPS:
         index = failed_step(report)
@@ -136,15 +128,15 @@ def recover(table, board: chess.Board, move: chess.Move, report, before: dict):
         attempt["board_look"] = seen.to_dict()
         outcome = seen.outcome
         if isinstance(outcome, MoveFound) and outcome.move == move \
-                and index == len(report.steps) - 1 == len(plan_move(board, move)) - 1:
+                and index == len(report.steps) - 1 == len(steps) - 1:
             attempt["decision"] = "the board shows the move done: it stands"
-            _done_anyway(table, board, move, report, index, before)
+            _done_anyway(table, board, move, steps, report, index, before)
             break
         if not (isinstance(outcome, NoChange) and index == 0):
             attempt["decision"] = "halt: the board does not show the position before the move"
             report.error += f"; then the board read {seen.recognized or 'nothing sure'}"
             break
-        step = plan_move(board, move)[0]
+        step = steps[0]
         name = table.registry.name_for(step)
         world = table.world
         if table.hand is not None:

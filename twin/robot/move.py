@@ -350,15 +350,22 @@ def execute_move(runner: MotionRunner, board: chess.Board, move: chess.Move | st
     report.simulation_wall = wallclock.perf_counter() - wall
     if report.error:
         return report
+    verify_move(runner, report, board, move, registry, before, handled)
+    return report
+
+
+def verify_move(runner: MotionRunner, report: MoveReport, board: chess.Board, move: chess.Move,
+                registry: PieceRegistry, before: dict[str, np.ndarray],
+                handled: set[str]) -> None:
+    """Check the board after a move from the truth and write the outcome into ``report``:
+    its verification, success, error (the problems; empty on success) and position after."""
     after = board.copy(stack=False)
     after.push(move)
     report.verification = verify_position(runner.scene, registry, after, before, handled)
     report.success = report.verification.success
+    report.error = "; ".join(report.verification.problems)
     if report.success:
         report.fen_after = after.fen()
-    else:
-        report.error = "; ".join(report.verification.problems)
-    return report
 
 
 def summary(report: MoveReport) -> str:
