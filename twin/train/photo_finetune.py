@@ -179,30 +179,34 @@ def _class_name(task: str, label: str) -> str:
 
 def _read_boards(models_dir, photos: list[LabelledPhoto]) -> dict:
     """Read the held-out photos whole with both decoders: squares and boards right."""
+    import copy
+
     from twin.perception.recognize import Recognizer
 
-    out = {}
-    for decode in ("argmax", "valid"):
-        recognizer = Recognizer(models_dir, device="cpu", decode=decode, any_side=True)
-        right = boards = 0
-        for photo in photos:
-            placement = recognizer.read(photo.image(), photo.geometry()).recognition.placement_fen
-            got = chess.BaseBoard(placement)
+    argmax = Recognizer(models_dir, device="cpu", decode="argmax", any_side=True)
+    valid = copy.copy(argmax)  # the same classifiers, the other decoder
+    valid.decode = "valid"
+    readers = {"argmax": argmax, "valid": valid}
+    tally = {decode: {"squares": 0, "boards": 0} for decode in readers}
+    for photo in photos:
+        image, geometry = photo.image(), photo.geometry()  # each photo decoded once
+        for decode, recognizer in readers.items():
+            got = chess.BaseBoard(recognizer.read(image, geometry).recognition.placement_fen)
             same = sum(got.piece_at(sq) == photo.board.piece_at(sq) for sq in chess.SQUARES)
-            right += same
-            boards += same == 64
-        out[decode] = {"squares": right / (64 * len(photos)), "boards": boards / len(photos)}
-    return out
+            tally[decode]["squares"] += same
+            tally[decode]["boards"] += same == 64
+    return {decode: {"squares": t["squares"] / (64 * len(photos)),
+                     "boards": t["boards"] / len(photos)} for decode, t in tally.items()}
 
 
-def _scores(models_dir, photos, arrays_by_task) -> dict:
-    from twin.perception.classifier import load_checkpoint
-    from twin.perception.recognize import find_checkpoint
+def _scores(models_dir, photos, arrays_by_task, models: dict) -> dict:
+    """The held-out figures of the classifiers in ``models_dir`` (``models``: task -> the
+    loaded classifier and its metadata)."""
     from twin.train.evaluate import evaluate
 
     scores = {"read": _read_boards(models_dir, photos)}
     for task, arrays in arrays_by_task.items():
-        model, meta = load_checkpoint(find_checkpoint(models_dir, task))
+        model, meta = models[task]
         ev = evaluate(model, arrays, tuple(meta["classes"]))
         scores[task] = {"accuracy": ev["accuracy"], "n": ev["n"], "errors": ev["errors"]}
     return scores
@@ -238,10 +242,10 @@ def finetune_photos(folder: str | os.PathLike, out: str | os.PathLike, *,
     train, held = split_photos(photos, holdout, seed)
     base_dir = resolve_models(models)
     bases = {task: find_checkpoint(base_dir, task) for task in TASK_NAMES}
-    held_arrays, train_arrays, metas = {}, {}, {}
+    loaded = {task: load_checkpoint(bases[task]) for task in TASK_NAMES}
+    held_arrays, train_arrays = {}, {}
     for task in TASK_NAMES:
-        _, meta = load_checkpoint(bases[task])
-        metas[task] = meta
+        meta = loaded[task][1]
         hw = tuple(meta["input_hw"])
         train_arrays[task] = photo_crop_arrays(train, task, meta["classes"], hw)
         held_arrays[task] = photo_crop_arrays(held, task, meta["classes"], hw)
@@ -250,9 +254,9 @@ def finetune_photos(folder: str | os.PathLike, out: str | os.PathLike, *,
                "train": [p.name for p in train], "held_out": [p.name for p in held],
                "sizes": {t: {"train": len(train_arrays[t]), "held_out": len(held_arrays[t])}
                          for t in TASK_NAMES},
-               "before": _scores(base_dir, held, held_arrays)}
+               "before": _scores(base_dir, held, held_arrays, loaded)}
     for task in TASK_NAMES:
-        model, meta = load_checkpoint(bases[task])
+        model, meta = loaded[task]  # trained in place from here on
         cfg = TrainConfig(task=task, arch=meta["arch"], epochs_head=epochs[0],
                           epochs_all=epochs[1], lr_head=lr_head, lr_all=lr_all,
                           batch_size=batch_size, seed=seed, device=device, base=str(bases[task]),
@@ -260,6 +264,7 @@ def finetune_photos(folder: str | os.PathLike, out: str | os.PathLike, *,
                           notes={"photos": str(folder), "train": results["train"]})
         Trainer(cfg, out / task, ArrayChunks(train_arrays[task]), None, base_model=model,
                 progress=progress).run()
-    results["after"] = _scores(out, held, held_arrays)
+    adapted = {task: load_checkpoint(find_checkpoint(out, task)) for task in TASK_NAMES}
+    results["after"] = _scores(out, held, held_arrays, adapted)
     write_json_atomic(out / "results.json", results, sort_keys=True)
     return results
