@@ -109,7 +109,7 @@ def _board(settings: GameSettings, records: list[dict]) -> chess.Board:
     return board
 
 
-def _localized(runner, seed: int, belief: str):
+def _belief(runner, seed: int, belief: str):
     """The robot's belief and its look at a piece (:class:`twin.game.recovery.HandLook`).
 
     ``localized``: the board localized from the hover captures through the fitted error model,
@@ -203,7 +203,7 @@ def play(settings: GameSettings, out: str | Path, resume: bool = False, human=No
             human = _human(settings, engine_path, stack)
         scene = build_scene(SceneConfig(fen=board.fen(), panda_path=settings.panda))
         runner = MotionRunner(scene, speed=settings.speed)
-        world, hand = _localized(runner, settings.seed, settings.belief)
+        world, hand = _belief(runner, settings.seed, settings.belief)
         stack.callback(hand.close)
         if settings.video:
             from twin.robot.video import VideoRecorder

@@ -26,6 +26,7 @@ import chess
 import numpy as np
 
 from twin import config
+from twin.board_geometry import world_to_board
 from twin.scenes.builder import TwinScene
 
 #: (view, exposure factor on the metered one) of each reading in turn.
@@ -122,8 +123,6 @@ class ModelsReader:
             return chess.BaseBoard(reading.recognition.placement_fen)
         if attempt == 0:
             self.evidence = None
-        from twin.board_geometry import world_to_board
-
         camera_xy = world_to_board(T[:3, 3], self.board_pose)[:2]
         decision = read_successor(reading.occupancy, reading.pieces, reading.classes, previous,
                                   include_previous=not moved, prior=self.evidence,

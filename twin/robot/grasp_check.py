@@ -76,33 +76,32 @@ class GraspOutcome:
         }
 
 
+def _finger_touches(model: mujoco.MjModel, data: mujoco.MjData) -> dict[int, set[int]]:
+    """Return finger body id -> the ids of the bodies it touches now (both fingers)."""
+    touches = {model.body(PANDA_PREFIX + side).id: set()
+               for side in ("left_finger", "right_finger")}
+    for c in data.contact[: data.ncon]:
+        b1, b2 = int(model.geom_bodyid[c.geom1]), int(model.geom_bodyid[c.geom2])
+        if b1 in touches:
+            touches[b1].add(b2)
+        if b2 in touches:
+            touches[b2].add(b1)
+    return touches
+
+
 def finger_contacts(model: mujoco.MjModel, data: mujoco.MjData, piece: str) -> tuple[bool, bool]:
     """Return whether the (left, right) finger touches a piece's collision geoms."""
     body = model.body(piece_body_name(piece)).id
-    left = model.body(PANDA_PREFIX + "left_finger").id
-    right = model.body(PANDA_PREFIX + "right_finger").id
-    touching = {left: False, right: False}
-    for c in data.contact[: data.ncon]:
-        b1, b2 = model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]
-        if b1 == body and b2 in touching:
-            touching[b2] = True
-        elif b2 == body and b1 in touching:
-            touching[b1] = True
-    return touching[left], touching[right]
+    left, right = _finger_touches(model, data).values()
+    return body in left, body in right
 
 
 def touches_other(model: mujoco.MjModel, data: mujoco.MjData, piece: str) -> bool:
     """Return whether a finger touches anything but the piece (another piece, the board)."""
-    body = model.body(piece_body_name(piece)).id
-    fingers = {model.body(PANDA_PREFIX + "left_finger").id,
-               model.body(PANDA_PREFIX + "right_finger").id}
-    hand = model.body(PANDA_PREFIX + "hand").id
-    for c in data.contact[: data.ncon]:
-        b1, b2 = model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]
-        for finger, other in ((b1, b2), (b2, b1)):
-            if finger in fingers and other not in fingers | {body, hand}:
-                return True
-    return False
+    touches = _finger_touches(model, data)
+    allowed = set(touches) | {model.body(piece_body_name(piece)).id,
+                              model.body(PANDA_PREFIX + "hand").id}
+    return any(touched - allowed for touched in touches.values())
 
 
 def widest_opening(piece_type: chess.PieceType) -> float:
