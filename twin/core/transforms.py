@@ -15,7 +15,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 __all__ = [
-    "Rotation", "quat_z", "make_transform", "invert_transform", "look_at_mujoco",
+    "Rotation", "quat_z", "quat_matrix", "make_transform", "invert_transform", "look_at_mujoco",
     "look_at_opencv", "wrap_angle", "wrap_angle_modulo", "unit",
 ]
 
@@ -23,6 +23,12 @@ __all__ = [
 def quat_z(yaw: float) -> np.ndarray:
     """Return the (w, x, y, z) quaternion of a rotation by ``yaw`` (rad) about the z axis."""
     return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
+
+
+def quat_matrix(quat: np.ndarray) -> np.ndarray:
+    """Return the 3x3 rotation matrix of a MuJoCo (w, x, y, z) quaternion."""
+    w, x, y, z = np.asarray(quat, dtype=float)
+    return Rotation.from_quat([x, y, z, w]).as_matrix()
 
 
 def make_transform(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:

@@ -23,6 +23,7 @@ import cv2
 import mujoco
 import numpy as np
 
+from twin.core.transforms import quat_matrix
 from twin.datagen.frames import OCCLUDER
 from twin.perception.projection import project_points, world_to_camera
 from twin.scenes.builder import piece_body_name
@@ -41,9 +42,8 @@ def _mesh_in_body(model: mujoco.MjModel, geom_id: int) -> tuple[np.ndarray, np.n
     f0, nf = model.mesh_faceadr[mesh], model.mesh_facenum[mesh]
     verts = model.mesh_vert[v0:v0 + nv].astype(float)
     faces = model.mesh_face[f0:f0 + nf]
-    R = np.zeros(9)
-    mujoco.mju_quat2Mat(R, model.geom_quat[geom_id])
-    return verts @ R.reshape(3, 3).T + model.geom_pos[geom_id], faces
+    R = quat_matrix(model.geom_quat[geom_id])
+    return verts @ R.T + model.geom_pos[geom_id], faces
 
 
 def _outline(points_xy: np.ndarray) -> np.ndarray:
