@@ -3,8 +3,9 @@
 The paper's protocol (2 pieces x 4 squares x 9 positions x 10 trials = 720 grasps) with the
 fitted error model (twin/config.py, benchmarks/grasp_fit.py), in three configurations: the
 paper's (with its compensation), without the compensation, and with the compensation and
-``--recentre`` (re-centring without the compensation is left out to keep the run near an hour on
-two cores: ``twin grasp-bench --recentre --compensation 0,0`` runs it); then the ablation: each
+``--recentre`` (the look at the piece and the hand-eye check on the gripper, which replaces the
+compensation; the look alone, ``--no-hand-eye-check``, runs at the ablation's size as
+``recentre_look_only``); then the ablation: each
 error source set to zero (with compensation, no re-centring) at ``--ablation-trials`` trials per
 condition (default 1: 72 trials a source, a trial-level figure). Every configuration is
 exactly a ``twin grasp-bench`` run (the same trial code, the same seed, the same files: each
@@ -39,7 +40,7 @@ from twin.closedloop.bench import (SETTINGS_FILE, TRIALS_FILE, BenchSettings, ke
 from twin.closedloop.error_model import SOURCES, ErrorModel
 from twin.closedloop.report import markdown_table, write_report
 from twin.files import write_atomic, write_json_atomic
-from twin.machine import machine_info
+from twin.machine import commit, machine_info
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -54,6 +55,10 @@ def configurations(ablation_trials: int) -> dict[str, BenchSettings]:
         "compensated": paper,
         "uncompensated": replace(paper, compensation=none),
         "recentre_compensated": replace(paper, recentre=True),
+        # the look at the piece alone, without the hand-eye check on the gripper (the earlier
+        # --recentre), at the ablation's size: its trials are those of recentre_compensated
+        "recentre_look_only": replace(paper, recentre=True, hand_eye_check=False,
+                                      trials=ablation_trials),
     }
     for source in SOURCES:
         configs[f"without_{source}"] = replace(paper, trials=ablation_trials,
@@ -71,7 +76,8 @@ def _run(args: tuple) -> tuple[str, dict[str, list[dict]]]:
         for name, s in todo.items():
             out[name] = [{"key": condition.key,
                           **rig.run(i, s.seed, s.error_model, belief=s.belief,
-                                    compensation=s.compensation, recentre=s.recentre).to_dict()}
+                                    compensation=s.compensation, recentre=s.recentre,
+                                    hand_eye_check=s.hand_eye_check).to_dict()}
                          for i in range(s.trials)]
     finally:
         rig.close()
@@ -188,11 +194,30 @@ def _ablation(summaries: dict[str, dict]) -> dict:
     return out
 
 
+def _look_only(summaries: dict[str, dict]) -> dict | None:
+    """The look without the hand-eye check against the full --recentre on the same trials."""
+    only, full = summaries.get("recentre_look_only"), summaries.get("recentre_compensated")
+    if only is None or full is None:
+        return None
+    n = only["settings"]["trials"]
+    same = [t for t in full["trials"] if t["trial"] < n]
+
+    def rate(rows, edge=False):
+        rows = [t for t in rows if not edge or t["shift"] == "edge"]
+        return sum(t["correct"] for t in rows) / len(rows) if rows else None
+
+    return {"trials": len(only["trials"]), "trial_rate": rate(only["trials"]),
+            "edge_trial_rate": rate(only["trials"], True),
+            "with_hand_eye_check_trial_rate": rate(same),
+            "with_hand_eye_check_edge_trial_rate": rate(same, True),
+            "failures": only["failures"]}
+
+
 def write_results(summaries: dict[str, dict], work: Path) -> None:
     paper = summaries.get("compensated")
     recentre = summaries.get("recentre_compensated")
     result = {
-        "benchmark": "grasp", "machine": machine_info(),
+        "benchmark": "grasp", "machine": machine_info(), "commit": commit(),
         "protocol": "2 pieces x 4 squares x 9 positions x 10 trials = 720 grasps per configuration",
         "error_model": ErrorModel().to_dict(),
         "compensation_mm": [v * 1e3 for v in config.SYSTEM_ERROR_COMPENSATION],
@@ -204,6 +229,7 @@ def write_results(summaries: dict[str, dict], work: Path) -> None:
         "recentre_edge_success_by_piece": {
             p: _edge_trials(recentre, (p,)) for p in ("pawn", "king")} if recentre else None,
         "recentre_seconds_per_grasp": recentre["look_s_per_trial"] if recentre else None,
+        "recentre_look_only": _look_only(summaries),
         "paper_spread": _spread(paper) if paper else None,
         "ablation": _ablation(summaries),
         "configurations": {
@@ -212,7 +238,8 @@ def write_results(summaries: dict[str, dict], work: Path) -> None:
                    "wall_s_per_trial": s["wall_s_per_trial"],
                    "look_s_per_trial": s["look_s_per_trial"],
                    "settings": {k: s["settings"][k] for k in ("trials", "compensation",
-                                                             "recentre", "seed")}}
+                                                             "recentre", "hand_eye_check",
+                                                             "seed")}}
             for name, s in summaries.items()},
     }
     write_json_atomic(RESULTS / "grasp.json", result)

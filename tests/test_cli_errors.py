@@ -113,6 +113,8 @@ ROWS = [
     ("grasp-bench-unknown-direction",
      ["grasp-bench", "--directions", "left,north", "--out", "{d}/gb"], "north"),
     ("grasp-bench-no-out", ["grasp-bench"], "--out"),
+    ("grasp-bench-check-without-look",
+     ["grasp-bench", "--no-hand-eye-check", "--out", "{d}/gb"], "--recentre"),
     ("grasp-bench-out-is-a-file", ["grasp-bench", "--out", "{d}/notes.txt"], "notes.txt"),
     ("grasp-bench-unknown-source",
      ["grasp-bench", "--error-model", "without:luck", "--out", "{d}/gb"], "luck"),

@@ -47,6 +47,7 @@ class BenchSettings:
     seed: int = 0
     compensation: tuple[float, float] = config.SYSTEM_ERROR_COMPENSATION
     recentre: bool = False
+    hand_eye_check: bool = True
     belief: str = "localized"
     error_model: ErrorModel = field(default_factory=ErrorModel)
     speed: float = 1.0
@@ -84,7 +85,8 @@ def _run_condition(args: tuple) -> list[dict]:
                    capture=settings.belief == "localized" or settings.recentre)
     try:
         return [rig.run(i, settings.seed, settings.error_model, belief=settings.belief,
-                        compensation=settings.compensation, recentre=settings.recentre).to_dict()
+                        compensation=settings.compensation, recentre=settings.recentre,
+                        hand_eye_check=settings.hand_eye_check).to_dict()
                 for i in range(settings.trials)]
     finally:
         rig.close()

@@ -10,8 +10,8 @@ succeeded, its duration in simulated time, the grasps' outcomes (the *finger gap
 Exit status 0 on success, 1 when the move failed in physics.
 
 ``twin grasp-bench --pieces pawn,king --squares a1,a8,h1,h8 --shifts centre,halfway,edge
---directions left,right,up,down --trials N --seed S [--compensation X_MM,Y_MM] [--recentre]
-[--resume] --out DIR [--json]`` runs the grasp benchmark (:mod:`twin.closedloop.bench`) and
+--directions left,right,up,down --trials N --seed S [--compensation X_MM,Y_MM] [--recentre
+[--no-hand-eye-check]] [--resume] --out DIR [--json]`` runs the grasp benchmark (:mod:`twin.closedloop.bench`) and
 writes ``trials.jsonl``, ``summary.json``, ``table.md``, ``chart.png`` and ``heatmap.png``
 (``sweep.png`` with ``--sweep``) into DIR.
 
@@ -201,11 +201,15 @@ def bench_settings(args: argparse.Namespace):
 
     if args.sweep is not None and not (math.isfinite(args.sweep) and args.sweep > 0):
         raise TwinError(f"--sweep needs a step > 0 mm, got {args.sweep:g}")
+    if args.no_hand_eye_check and not args.recentre:
+        raise TwinError("--no-hand-eye-check needs --recentre: the check is made on the look's "
+                        "image")
     settings = BenchSettings(
         pieces=_names(args.pieces, "--pieces"), squares=_names(args.squares, "--squares"),
         shifts=_shifts(args.shifts), directions=_names(args.directions, "--directions"),
         trials=args.trials, seed=args.seed, compensation=_compensation(args.compensation),
-        recentre=args.recentre, belief=args.belief, error_model=_error_model(args.error_model),
+        recentre=args.recentre, hand_eye_check=not args.no_hand_eye_check, belief=args.belief,
+        error_model=_error_model(args.error_model),
         speed=parse_speed(args.speed), sweep_step_mm=args.sweep)
     settings.conditions()  # unknown pieces, squares, directions, off-board shifts: one line
     return settings
@@ -284,7 +288,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                        help=f"trials per condition (default {config.GRASP_TRIALS})")
     bench.add_argument("--recentre", action="store_true",
                        help="look at the piece with the hand camera before descending and "
-                            "correct the grasp point")
+                            "correct the grasp point; the same image checks the calibration on "
+                            "the gripper and recalibrates the belief (which then adds no "
+                            "compensation)")
+    bench.add_argument("--no-hand-eye-check", action="store_true",
+                       help="with --recentre: look at the piece only, through the calibration "
+                            "as it is (the compensation stays)")
     bench.add_argument("--sweep", type=float, default=None, metavar="STEP_MM",
                        help="sweep mode: shifts from 0 to each piece's edge in steps of STEP_MM "
                             "(replaces --shifts) and a success-against-shift plot")

@@ -11,6 +11,15 @@ the centroid of the top :data:`TOP_BAND` of them is the piece's axis: the pawn's
 king's cross sit on it. The fingers, higher than any piece at the approach pose, are left out by
 the height window. The depth carries relative Gaussian noise
 (:data:`twin.config.DEPTH_NOISE_RELATIVE`).
+
+Through the believed camera alone, the look's estimate carries the calibration's error, as the
+localized board does: it finds the piece relative to the square, not relative to the fingers.
+Given a :class:`~twin.closedloop.finger_check.GripperModel`, the same depth image also shows the
+hand and the right finger, and :func:`~twin.closedloop.finger_check.check_hand_eye` measures the
+calibration's translation error from them; the piece's estimate is then taken through the
+corrected camera, and :func:`recalibrated` corrects the localized board by the same error, turned
+into the hover view's frame. The measurement replaces the paper's compensation (which corrects
+the same system error by a fixed amount), so the recalibrated belief adds none.
 """
 
 from __future__ import annotations
@@ -22,6 +31,8 @@ import numpy as np
 
 from twin import config
 from twin.closedloop.error_model import ErrorDraw
+from twin.closedloop.finger_check import (NEAR_DEPTH, PIXEL_STRIDE, GripperModel, HandEyeCheck,
+                                          check_hand_eye)
 from twin.core.plan import Step
 from twin.perception.projection import camera_to_world
 from twin.robot.runner import MotionRunner
@@ -49,19 +60,27 @@ class Look:
         found: Whether the piece was seen.
         xy: Its estimated world (x, y) (the believed position if not found).
         points: How many points the estimate rests on.
+        hand_eye: The hand-eye check of the same image (None: not made).
+        calibration_optical: The calibration's translation error the check measured, in the
+            camera's optical frame (m; None without a check that found the gripper).
     """
 
     found: bool
     xy: tuple[float, float]
     points: int
+    hand_eye: HandEyeCheck | None = None
+    calibration_optical: tuple[float, float, float] | None = None
 
     def to_dict(self) -> dict:
-        return {"found": self.found, "xy_mm": [v * 1e3 for v in self.xy], "points": self.points}
+        out = {"found": self.found, "xy_mm": [v * 1e3 for v in self.xy], "points": self.points}
+        if self.hand_eye is not None:
+            out["hand_eye"] = self.hand_eye.to_dict()
+        return out
 
 
 def look_at_piece(scene: TwinScene, renderer: SceneRenderer, draw: ErrorDraw,
                   believed_xy: np.ndarray, board_z: float, piece_type: chess.PieceType,
-                  rng: np.random.Generator) -> Look:
+                  rng: np.random.Generator, gripper: GripperModel | None = None) -> Look:
     """Estimate a piece's position from one depth image of the hand camera (see the module).
 
     Args:
@@ -72,6 +91,8 @@ def look_at_piece(scene: TwinScene, renderer: SceneRenderer, draw: ErrorDraw,
         board_z: The believed board height (m).
         piece_type: The piece the robot expects there.
         rng: Generator of the depth noise.
+        gripper: The robot's model of its gripper: check the calibration on it and take the
+            piece through the corrected camera (None: the believed camera as it is).
     """
     width, height = LOOK_SIZE
     depth = renderer.render(LOOK_VIEW, width, height, depth=True).astype(float)
@@ -84,21 +105,47 @@ def look_at_piece(scene: TwinScene, renderer: SceneRenderer, draw: ErrorDraw,
     v, u = np.mgrid[0:height, 0:width]
     x = (u - Kb[0, 2]) / Kb[0, 0] * depth
     y = (v - Kb[1, 2]) / Kb[1, 1] * depth
-    points = camera_to_world(np.stack([x, y, depth], axis=-1).reshape(-1, 3), T)
+    camera_points = np.stack([x, y, depth], axis=-1)
+    points = camera_to_world(camera_points.reshape(-1, 3), T)
+    check, optical = None, None
+    if gripper is not None:
+        near = camera_points[::PIXEL_STRIDE, ::PIXEL_STRIDE]
+        near = near[near[..., 2] < NEAR_DEPTH]
+        check = check_hand_eye(camera_to_world(near, T),
+                               gripper.visible_points(scene.data, T[:3, 3], draw.arm_board))
+        if check.found:
+            points = points - check.offset
+            believed_xy = np.asarray(believed_xy, dtype=float) - check.offset[:2]
+            optical = tuple(float(v) for v in T[:3, :3].T @ check.offset)
     piece_height = config.PIECE_DIMENSIONS[piece_type][0]
     rise = points[:, 2] - board_z
     near = np.hypot(points[:, 0] - believed_xy[0], points[:, 1] - believed_xy[1]) < SEARCH_RADIUS
     piece = points[near & (rise > 0.5 * piece_height) & (rise < piece_height + 0.015)]
     if len(piece) < MIN_POINTS:
-        return Look(False, (float(believed_xy[0]), float(believed_xy[1])), int(len(piece)))
+        return Look(False, (float(believed_xy[0]), float(believed_xy[1])), int(len(piece)),
+                    check, optical)
     top = piece[piece[:, 2] > piece[:, 2].max() - TOP_BAND]
     xy = top[:, :2].mean(axis=0)
-    return Look(True, (float(xy[0]), float(xy[1])), int(len(top)))
+    return Look(True, (float(xy[0]), float(xy[1])), int(len(top)), check, optical)
+
+
+def recalibrated(world: WorldModel, look: Look, R_hover_camera: np.ndarray) -> WorldModel:
+    """Return the belief with its board corrected by the calibration error a look measured.
+
+    The error (the camera's optical frame) is turned into the world by the hover view's believed
+    camera rotation, as it moved the localized board; the belief then adds no compensation (see
+    the module). Without a measurement the belief is returned as it is.
+    """
+    if look.calibration_optical is None:
+        return world
+    shift = np.asarray(R_hover_camera, dtype=float) @ np.asarray(look.calibration_optical)
+    return world.recalibrated(shift[:2])
 
 
 def recentre(runner: MotionRunner, renderer: SceneRenderer, draw: ErrorDraw, world: WorldModel,
              step: Step, name: str, offset: np.ndarray, rng: np.random.Generator,
-             hand_yaw: float, camera_from_tcp: np.ndarray) -> Look:
+             hand_yaw: float, camera_from_tcp: np.ndarray,
+             gripper: GripperModel | None = None) -> Look:
     """Go to the approach pose, bring the camera over the piece, look (see the module).
 
     The camera is brought over the piece with the hand at its hover yaw (``hand_yaw``), so that
@@ -106,7 +153,7 @@ def recentre(runner: MotionRunner, renderer: SceneRenderer, draw: ErrorDraw, wor
     look's estimate as it moved the localized board, and the system-error compensation holds for
     both. Where the camera stands relative to the TCP at that yaw (``camera_from_tcp``) comes
     from the arm's forward kinematics (the robot's model of itself), the piece's believed
-    position from ``world``.
+    position from ``world``; ``gripper`` adds the hand-eye check (:func:`look_at_piece`).
     """
     scene = runner.scene
     believed = world.piece_at(name, step.source)
@@ -119,4 +166,4 @@ def recentre(runner: MotionRunner, renderer: SceneRenderer, draw: ErrorDraw, wor
     if candidates:
         runner.transit(candidates[0][0], "look")
     return look_at_piece(scene, renderer, draw, believed, world.board_pose.z,
-                         step.piece.piece_type, rng)
+                         step.piece.piece_type, rng, gripper)

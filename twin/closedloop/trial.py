@@ -7,7 +7,9 @@ its renderer and its clean hover capture. :meth:`GraspRig.run` carries out one t
 2. one draw of the error model (:class:`~twin.closedloop.error_model.ErrorModel`);
 3. the robot localizes the board through the erroneous camera model
    (:mod:`twin.closedloop.belief`) and believes the piece at its square's centre;
-4. with ``recentre``, it moves to the approach pose and looks (:mod:`twin.closedloop.recentre`);
+4. with ``recentre``, it moves to the approach pose and looks (:mod:`twin.closedloop.recentre`),
+   with ``hand_eye_check`` also at its gripper in the same image, and recalibrates its belief
+   (:mod:`twin.closedloop.finger_check`);
 5. a real grasp in physics, the fingers closing along the ranks as on the real robot
    (:data:`~twin.core.motion_config.REAL_HAND_YAWS`: the benchmark has no neighbouring pieces
    for the open fingers to meet): descend, close the printed fingers, lift, carry to the target
@@ -41,6 +43,8 @@ import numpy as np
 from twin import board_geometry
 from twin.closedloop.belief import HoverCapture, localized_world
 from twin.closedloop.error_model import ErrorModel
+from twin.closedloop.finger_check import GripperModel
+from twin.closedloop.recentre import recalibrated
 from twin.closedloop.recentre import recentre as recentre_piece
 from twin.core import motion_config
 from twin.core.grasp_shifts import Condition, target_square
@@ -169,6 +173,14 @@ class GraspRig:
         self.capture = HoverCapture.take(self.scene, self.renderer) if capture else None
         self.R_hover = (self.capture.T_world_cam[:3, :3] if self.capture is not None
                         else extrinsics(self.scene, "hover")[:3, :3])
+        self._gripper: GripperModel | None = None
+
+    @property
+    def gripper(self) -> GripperModel:
+        """The robot's model of its gripper (built on first use: the hand-eye check)."""
+        if self._gripper is None:
+            self._gripper = GripperModel(self.scene)
+        return self._gripper
 
     def close(self) -> None:
         self.renderer.close()
@@ -185,6 +197,7 @@ class GraspRig:
 
     def run(self, trial: int, seed: int, model: ErrorModel, *, belief: str = "localized",
             compensation: tuple[float, float] = (0.0, 0.0), recentre: bool = False,
+            hand_eye_check: bool = True,
             piece_offset: np.ndarray | None = None) -> TrialResult:
         """Run one trial (see the module docstring).
 
@@ -195,6 +208,8 @@ class GraspRig:
             belief: ``localized`` (the robot's own localization) or ``truth`` (the oracle).
             compensation: World (dx, dy) the robot adds to its targets (m).
             recentre: Look at the piece before descending and correct the grasp point.
+            hand_eye_check: With ``recentre``, also check the calibration on the gripper in the
+                look's image and recalibrate the belief (it then adds no compensation).
             piece_offset: An extra board-frame (dx, dy) of the piece from the condition's pose
                 (m), for mapping the grasp's capture range.
         """
@@ -229,8 +244,11 @@ class GraspRig:
                 look_wall = time.perf_counter()
                 look = recentre_piece(runner, self.renderer, draw, world, step, self.name,
                                       offset, rng, self.capture.hand_yaw,
-                                      self.capture.camera_from_tcp)
-                world = world.with_piece(self.name, look.xy)
+                                      self.capture.camera_from_tcp,
+                                      self.gripper if hand_eye_check else None)
+                R_hover = draw.believed_camera(self.capture.T_world_cam, draw.arm_hover)[:3, :3]
+                world = recalibrated(world, look, R_hover).with_piece(self.name, look.xy)
+                offset = world.commanded_offset() + runner.arm_error
                 result.look = look.to_dict()
                 result.look_wall_s = time.perf_counter() - look_wall
             chain = step_chain(step, self.name, world.board_pose,

@@ -73,6 +73,17 @@ class WorldModel:
         """Return this belief with a piece's position corrected (after a look)."""
         return replace(self, piece_xy={**self.piece_xy, name: (float(xy[0]), float(xy[1]))})
 
+    def recalibrated(self, board_shift_xy) -> "WorldModel":
+        """Return this belief with the board moved back by a measured calibration error.
+
+        A calibration error moves the localized board by a world vector; the robot that has
+        measured it (:mod:`twin.closedloop.finger_check`) subtracts it and, having measured
+        what the fixed system-error compensation stands for, adds no compensation.
+        """
+        dx, dy = (float(v) for v in board_shift_xy)
+        pose = replace(self.board_pose, x=self.board_pose.x - dx, y=self.board_pose.y - dy)
+        return replace(self, board_pose=pose, compensation=(0.0, 0.0))
+
     def commanded_offset(self) -> np.ndarray:
         """Return the (3,) world offset the robot adds to its targets (the compensation)."""
         return np.array([self.compensation[0], self.compensation[1], 0.0])
