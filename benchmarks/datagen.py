@@ -310,21 +310,6 @@ def culling_check(width: int, height: int, images: int) -> dict:
             "label_differing_px": labels, "pixels_per_image": width * height}
 
 
-def commit() -> str:
-    """The repository's commit, with ``+dirty`` when the tree has changes."""
-    import subprocess
-
-    root = Path(__file__).resolve().parent.parent
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, text=True,
-                              capture_output=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=root, text=True, capture_output=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return head + ("+dirty" if dirty else "")
-
-
 def read_run(folder: Path) -> dict:
     """Read a data set back: decode, project the board, cut every crop."""
     from twin.datagen.reader import SyntheticDataset
@@ -361,6 +346,7 @@ def main() -> None:
     args = parser.parse_args()
 
     from twin.datagen.run import machine_info
+    from twin.machine import commit
 
     results = {"benchmark": "twin datagen end to end", "width": args.width,
                "height": args.height, "commit": commit(),

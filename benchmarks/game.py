@@ -352,30 +352,6 @@ def _loop(args, states, runs, waiting, active, env) -> None:
                       f"{summary.get('result')}{halt}, {runs[seed]['wall_s']} s", flush=True)
 
 
-def _commit() -> str | None:
-    """The short commit of the checkout: read from ``.git``, else ``git rev-parse``; None."""
-    head = ROOT / ".git" / "HEAD"
-    try:
-        ref = head.read_text().strip()
-        if not ref.startswith("ref: "):
-            return ref[:7]
-        name = ref[5:]
-        path = ROOT / ".git" / name
-        if path.is_file():
-            return path.read_text().strip()[:7]
-        for line in (ROOT / ".git" / "packed-refs").read_text().splitlines():
-            if line.endswith(" " + name):
-                return line.split()[0][:7]
-    except OSError:
-        pass
-    try:
-        done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
-                              capture_output=True, timeout=10)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.strip() or None if done.returncode == 0 else None
-
-
 def results(args: argparse.Namespace, runs: dict[int, dict], argv: list[str]) -> dict:
     """Return the benchmark's JSON from the seeds' game folders and runs."""
     from twin.game.record import summarize
@@ -393,7 +369,7 @@ def results(args: argparse.Namespace, runs: dict[int, dict], argv: list[str]) ->
     top = {k: chosen.get(k) if chosen else None
            for k in ("seed", "plies", "undetected_perception_errors", "perception", "halted",
                      "result", "grasps", "grasps_ok")}
-    return {"benchmark": "game", "machine": machine_info(), "commit": _commit(),
+    return {"benchmark": "game", "machine": machine_info(), "commit": args.commit,
             "command": shlex.join([sys.executable, "benchmarks/game.py", *argv]),
             "settings": {"seeds": args.seeds, "plies": args.plies,
                          "perception": args.perception, "depth": args.depth,
@@ -438,6 +414,9 @@ def print_table(data: dict) -> None:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
+    from twin.machine import commit
+
+    args.commit = commit()  # the checkout the games start from, not the one the JSON is written at
     try:
         args.games_dir.mkdir(parents=True, exist_ok=True)
         states = {}
