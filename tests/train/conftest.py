@@ -15,6 +15,10 @@ import pytest
 TINY_POSITIONS, TINY_SEED, TINY_SIZE, TINY_SHARD = 10, 3, (480, 270), 5
 PHOTOS = "img_C0_R0_r0.png,img_C1_R0_r0.png,img_C0_R0_r1.png"
 PGN = '[Event "t"]\n[Result "*"]\n\n1. e4 e5 2. Nf3 *\n'
+#: The positions of ``photos``: three renders labelled in chesscog's layout.
+PHOTO_FENS = ("rnbqkbnr/pppppppp/8/8/4P3/8/PPPP1PPP/RNBQKBNR b KQkq - 0 1",
+              "r1bqkb1r/pppp1ppp/2n2n2/4p3/2B1P3/5N2/PPPP1PPP/RNBQK2R w KQkq - 4 4",
+              "8/5k2/3p4/1p1Pp2p/pP2Pp1P/P4P1K/8/8 b - - 99 50")
 
 
 @pytest.fixture(scope="session")
@@ -63,3 +67,29 @@ def _toy_arrays(n_per_class: int = 4, hw=(32, 32), classes: int = 2, seed: int =
 def toy_arrays():
     """``toy_arrays(n_per_class=4, hw=(32, 32), classes=2, seed=0)``: separable CropArrays."""
     return _toy_arrays
+
+
+@pytest.fixture(scope="session")
+def photos(tmp_path_factory):
+    """Three small renders of the ready view, labelled as chesscog labels its photos."""
+    import json
+
+    import cv2
+
+    from twin.perception.projection import project_board
+    from twin.scenes.builder import build_scene
+    from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
+
+    folder = tmp_path_factory.mktemp("photos")
+    rng = np.random.default_rng(0)
+    for i, fen in enumerate(PHOTO_FENS):
+        scene = build_scene(fen=fen)
+        with SceneRenderer(scene) as renderer:
+            image = renderer.render("ready", 640, 360)
+        K = intrinsics(scene, "ready", 640, 360).matrix()
+        corners = np.asarray(project_board(scene.config.board_pose, K,
+                                           extrinsics(scene, "ready")).corners_px)
+        cv2.imwrite(str(folder / f"photo{i}.png"), image[:, :, ::-1])
+        (folder / f"photo{i}.json").write_text(json.dumps(
+            {"fen": fen, "corners": corners[rng.permutation(4)].tolist(), "white_turn": True}))
+    return folder

@@ -16,32 +16,9 @@ from twin.perception.errors import PhotoSetError, TrainingDataError
 from twin.train.photo_finetune import (photo_crop_arrays, read_labelled_photos, sort_corners,
                                        split_photos)
 
-FENS = ("rnbqkbnr/pppppppp/8/8/4P3/8/PPPP1PPP/RNBQKBNR b KQkq - 0 1",
-        "r1bqkb1r/pppp1ppp/2n2n2/4p3/2B1P3/5N2/PPPP1PPP/RNBQK2R w KQkq - 4 4",
-        "8/5k2/3p4/1p1Pp2p/pP2Pp1P/P4P1K/8/8 b - - 99 50")
 
-
-@pytest.fixture(scope="module")
-def photos(tmp_path_factory):
-    import cv2
-
-    from twin.perception.projection import project_board
-    from twin.scenes.builder import build_scene
-    from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
-
-    folder = tmp_path_factory.mktemp("photos")
-    rng = np.random.default_rng(0)
-    for i, fen in enumerate(FENS):
-        scene = build_scene(fen=fen)
-        with SceneRenderer(scene) as renderer:
-            image = renderer.render("ready", 640, 360)
-        K = intrinsics(scene, "ready", 640, 360).matrix()
-        corners = np.asarray(project_board(scene.config.board_pose, K,
-                                           extrinsics(scene, "ready")).corners_px)
-        cv2.imwrite(str(folder / f"photo{i}.png"), image[:, :, ::-1])
-        (folder / f"photo{i}.json").write_text(json.dumps(
-            {"fen": fen, "corners": corners[rng.permutation(4)].tolist(), "white_turn": True}))
-    return folder
+def _fen(folder, name: str) -> str:
+    return json.loads((folder / f"{name}.json").read_text())["fen"]
 
 
 def test_corners_are_sorted_as_chesscog_sorts_them():
@@ -57,11 +34,11 @@ def test_corners_are_sorted_as_chesscog_sorts_them():
 def test_labels_are_read_and_bad_ones_named(photos, tmp_path):
     got = read_labelled_photos(photos)
     assert [p.name for p in got] == ["photo0", "photo1", "photo2"]
-    assert got[1].board == chess.BaseBoard(FENS[1].split()[0])
+    assert got[1].board == chess.BaseBoard(_fen(photos, "photo1").split()[0])
     (tmp_path / "lone.png").write_bytes((photos / "photo0.png").read_bytes())
     with pytest.raises(PhotoSetError, match="lone.png: no label lone.json"):
         read_labelled_photos(tmp_path)
-    (tmp_path / "lone.json").write_text(json.dumps({"fen": FENS[0], "corners": [[0, 0]]}))
+    (tmp_path / "lone.json").write_text(json.dumps({"fen": _fen(photos, "photo0"), "corners": [[0, 0]]}))
     with pytest.raises(PhotoSetError, match="corners must be four"):
         read_labelled_photos(tmp_path)
     with pytest.raises(PhotoSetError, match="no such folder"):
