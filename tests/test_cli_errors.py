@@ -123,6 +123,8 @@ ROWS = [
     ("gesture-speed-negative", ["gesture", "nod", "--speed", "-1"], "speed"),
     # datagen
     ("datagen-zero-positions", ["datagen", "--positions", "0", "--out", "{d}/set"], "positions"),
+    ("datagen-unknown-domain",
+     ["datagen", "--positions", "2", "--domain", "desert", "--out", "{d}/set"], "desert"),
     ("datagen-negative-width",
      ["datagen", "--positions", "2", "--width", "-5", "--out", "{d}/set"], "width"),
     ("datagen-too-wide",

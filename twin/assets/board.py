@@ -56,6 +56,7 @@ def board_texture(
     colours: BoardColours = BoardColours(),
     *,
     coordinates: bool = True,
+    markers: bool = True,
 ) -> np.ndarray:
     """Draw the board's top face.
 
@@ -63,6 +64,8 @@ def board_texture(
         px_per_m: Resolution of the texture.
         colours: Colours of squares, border and markings.
         coordinates: Whether to print file letters and rank numbers on the border.
+        markers: Whether to print the four ArUco markers (the robot's board has them; other
+            boards, for the data generator's wide domain, may not).
 
     Returns:
         An (N, N, 3) uint8 RGB image, N = round(board size * px_per_m).
@@ -80,6 +83,8 @@ def board_texture(
 
     if coordinates:
         _draw_coordinates(img, px_per_m, colours.text)
+    if not markers:
+        return img
 
     dictionary = aruco_dictionary()
     margin = (config.BORDER - config.MARKER_SIZE) / 2 * 0.8

@@ -66,6 +66,13 @@ class Stage:
         self.lights = SceneLights(scene)
         self._mats = {name: m.mat(name).id for name in ("board", "piece_white", "piece_black")}
         self._table = m.geom("table").id
+        self._board_geom = m.geom("board").id
+        self._photo = m.camera("photo").id if mujoco.mj_name2id(
+            m, mujoco.mjtObj.mjOBJ_CAMERA, "photo") >= 0 else None
+        self._robot_geoms = np.array([g for g in range(m.ngeom)
+                                      if m.geom(g).name.startswith(PANDA_PREFIX)
+                                      or m.body(m.geom_bodyid[g]).name.startswith(PANDA_PREFIX)])
+        self._robot_groups = m.geom_group[self._robot_geoms].copy()
         self._wall = m.geom("dg_wall").id
         self._distractors = [(m.body(props.distractor_name(i)).id, m.geom(props.distractor_name(i)).id)
                              for i in range(len(DISTRACTOR_KINDS))]
@@ -85,6 +92,9 @@ class Stage:
         m = self.scene.model
         for name, mat_id in self._mats.items():
             mat = params.materials[name]
+            if name == "board":  # the robot's print, or another board's (the wide domain)
+                mat_id = m.mat(props.board_material(mat.look)).id
+                m.geom_matid[self._board_geom] = mat_id
             self._set_material(mat_id, mat.rgba, mat.specular, mat.shininess)
         for geom, mat, name_of in ((self._table, params.materials["table"], props.table_material),
                                    (self._wall, params.materials["wall"], props.wall_material)):
@@ -129,9 +139,26 @@ class Stage:
         return Staged(posed, self.move_camera(params))
 
     def move_camera(self, params: SampleParams) -> np.ndarray:
-        """Move the arm for the parameters' camera request, run ``mj_forward``; return the arm."""
-        arm = self.rig.solve(params.camera)
-        mujoco.mj_forward(self.scene.model, self.scene.data)
+        """Move the arm for the parameters' camera request, run ``mj_forward``; return the arm.
+
+        A ``photo`` request (a person's camera, :mod:`twin.datagen.photo_camera`) places the
+        scene's free ``photo`` camera instead, leaves the arm at the ready view and hides it (a
+        person's photo of a board shows no robot).
+        """
+        m = self.scene.model
+        request = params.camera
+        photo = request.view == "photo"
+        if len(self._robot_geoms):
+            m.geom_group[self._robot_geoms] = PARKED_GROUP if photo else self._robot_groups
+        if photo:
+            if self._photo is None:
+                raise ValueError("a photo camera request needs a scene built for the wide domain")
+            m.cam_pos[self._photo] = request.photo["pos"]
+            m.cam_quat[self._photo] = request.photo["quat"]
+            m.cam_fovy[self._photo] = request.photo["fovy_deg"]
+            request = type(request)("ready", [0.0] * 3, [0.0] * 3)
+        arm = self.rig.solve(request)
+        mujoco.mj_forward(m, self.scene.data)
         return arm
 
     def joint_positions(self) -> np.ndarray:

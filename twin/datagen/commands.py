@@ -88,6 +88,10 @@ def _add_generate_options(p: argparse.ArgumentParser) -> None:
                    help="shadow map side (default 1024)")
     p.add_argument("--msaa", type=int, default=None, metavar="N",
                    help="multisampling of the renders (default 0: the sensor blur anti-aliases)")
+    p.add_argument("--domain", choices=("robot", "wide"), default=None,
+                   help="randomization preset: robot (default: the robot's hand camera, board "
+                        "and set) or wide (also people's photos from any side, other boards and "
+                        "sets, home light, a phone's processing; docs/datagen.md)")
     p.add_argument("--resume", action="store_true",
                    help="complete the data set in --out (options left out are taken from it); "
                         "every finished shard is re-checked by SHA-256 and a damaged one remade; "
@@ -116,6 +120,10 @@ def _requested(args: argparse.Namespace) -> dict:
             raise PgnError(f"PGN file not found: {pgn}")
         given["pgn"] = str(pgn.resolve())
         given["pgn_sha256"] = sha256_file(pgn)
+    if args.domain is not None:
+        from twin.datagen.domains import domain_ranges
+
+        given["ranges"] = domain_ranges(args.domain)
     return given
 
 

@@ -33,3 +33,7 @@ class DatasetError(DatagenError, ValueError):
 
 class RealSetError(DatagenError, ValueError):
     """An argument of a real-set render that cannot be used (image names, game numbers, size)."""
+
+
+class UnknownDomainError(DatagenError, ValueError):
+    """A ``--domain`` that is not one of :data:`twin.datagen.domains.DOMAINS`."""

@@ -3,7 +3,8 @@
 :func:`add_props` is passed to :func:`twin.scenes.builder.build_scene` as ``extend``. It adds
 one material per table look and per wall look (procedural textures, fixed seed), a wall behind
 the table, and one body per distractor slot (:data:`twin.datagen.randomize.DISTRACTOR_KINDS`),
-parked under the table. Nothing here changes per image: :mod:`twin.datagen.apply` switches
+parked under the table; with ``board_looks``, one material per other board print
+(:data:`BOARD_LOOKS`, the wide domain's). Nothing here changes per image: :mod:`twin.datagen.apply` switches
 materials, moves distractors and tints colours on the compiled model.
 """
 
@@ -14,6 +15,8 @@ import mujoco
 import numpy as np
 
 from twin import config
+from twin.assets.board import BoardColours, board_texture
+from twin.assets.board import encode_png as encode_rgb_png
 from twin.datagen.randomize import DISTRACTOR_KINDS, TABLE_LOOKS, WALL_LOOKS
 from twin.images import encode_png
 from twin.scenes.builder import PARKED_GROUP, PIECE_GROUP, POOL_PARK_Z
@@ -22,6 +25,19 @@ from twin.scenes.builder import PARKED_GROUP, PIECE_GROUP, POOL_PARK_Z
 TEXTURE_PX = 512
 #: The wall behind the table: distance of its face beyond the table's far edge (m).
 WALL_GAP = 0.8
+#: Other boards than the robot's (``printed``): colours, coordinates printed, markers printed.
+BOARD_LOOKS = {
+    "vinyl_green": (BoardColours(light=(238, 236, 222), dark=(62, 122, 78),
+                                 border=(234, 232, 218), text=(40, 44, 40)), True, False),
+    "vinyl_brown": (BoardColours(light=(242, 228, 196), dark=(128, 82, 50),
+                                 border=(238, 226, 198), text=(60, 40, 30)), True, False),
+    "wood_dark": (BoardColours(light=(206, 168, 118), dark=(92, 56, 32),
+                               border=(70, 42, 26)), False, False),
+    "grey_markers": (BoardColours(light=(228, 228, 226), dark=(92, 94, 98),
+                                  border=(196, 196, 196), text=(30, 30, 30)), False, True),
+}
+#: Resolution of the other boards' textures (px per m; the robot's board has 4,000).
+BOARD_LOOK_PX_PER_M = 3000.0
 _KINDS = {"box": mujoco.mjtGeom.mjGEOM_BOX, "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
           "sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE}
 
@@ -34,6 +50,11 @@ def table_material(look: str) -> str:
 def wall_material(look: str) -> str:
     """Return the material name of a wall look."""
     return f"dg_wall_{look}"
+
+
+def board_material(look: str) -> str:
+    """Return the material name of a board look (``printed``: the robot's board)."""
+    return "board" if look == "printed" else f"dg_board_{look}"
 
 
 def distractor_name(slot: int) -> str:
@@ -109,9 +130,25 @@ def _add_distractors(spec: mujoco.MjSpec) -> None:
                       rgba=[0.5, 0.5, 0.5, 1.0], contype=0, conaffinity=0, group=PARKED_GROUP)
 
 
-def add_props(spec: mujoco.MjSpec) -> None:
+def _add_board_looks(spec: mujoco.MjSpec, looks) -> None:
+    assets = dict(spec.assets)
+    for look in looks:
+        if look == "printed":
+            continue
+        colours, coordinates, markers = BOARD_LOOKS[look]
+        name = board_material(look)
+        assets[f"{name}.png"] = encode_rgb_png(board_texture(
+            BOARD_LOOK_PX_PER_M, colours, coordinates=coordinates, markers=markers))
+        spec.add_texture(name=name, type=mujoco.mjtTexture.mjTEXTURE_2D, file=f"{name}.png")
+        material = spec.add_material(name=name, specular=0.15, shininess=0.3)
+        material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = name
+    spec.assets = assets
+
+
+def add_props(spec: mujoco.MjSpec, board_looks=("printed",)) -> None:
     """Add the generator's looks, wall and distractor slots to a scene spec, and draw the table
-    top last."""
+    top last; ``board_looks`` adds the materials of other boards (:data:`BOARD_LOOKS`)."""
+    _add_board_looks(spec, board_looks)
     _add_looks(spec)
     _add_wall(spec)
     _add_distractors(spec)

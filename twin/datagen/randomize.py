@@ -17,6 +17,7 @@ import chess
 import numpy as np
 
 from twin import config
+from twin.datagen.photo_camera import photo_pose
 from twin.scenes.sensor import NOISE_MARGIN
 
 #: Distractor slots in the scene: one primitive kind each (see :mod:`twin.datagen.props`).
@@ -33,6 +34,11 @@ WHITE_PIECES = {"ivory": (0.93, 0.87, 0.74), "boxwood": (0.86, 0.72, 0.50),
                  "maple": (0.95, 0.88, 0.72), "white_plastic": (0.94, 0.94, 0.92)}
 BLACK_PIECES = {"ebony": (0.08, 0.06, 0.05), "rosewood": (0.22, 0.12, 0.07),
                  "walnut": (0.30, 0.19, 0.11), "black_plastic": (0.06, 0.06, 0.07)}
+#: The wide domain's further piece sets: club plastic in cream and glossy black, ebonised wood.
+WIDE_WHITE_PIECES = {**WHITE_PIECES, "cream_plastic": (0.90, 0.82, 0.62),
+                      "glossy_ivory_plastic": (0.95, 0.91, 0.80)}
+WIDE_BLACK_PIECES = {**BLACK_PIECES, "glossy_black_plastic": (0.03, 0.03, 0.03),
+                      "ebonised": (0.05, 0.04, 0.04)}
 TABLE_COLOURS = ((0.86, 0.86, 0.84), (0.72, 0.72, 0.72), (0.80, 0.75, 0.65), (0.38, 0.39, 0.41),
                   (0.62, 0.47, 0.32), (0.55, 0.58, 0.60))
 WALL_COLOURS = ((0.92, 0.92, 0.90), (0.85, 0.85, 0.82), (0.72, 0.74, 0.76), (0.78, 0.82, 0.86),
@@ -67,6 +73,20 @@ class Ranges:
         blur_sigma: Range of the optics' Gaussian blur (px at 1920 x 1080; scaled with width).
         noise_sigma: Range of the sensor noise (8-bit levels).
         jpeg_quality: Range of the JPEG quality.
+        domain: The preset the ranges come from (:mod:`twin.datagen.domains`).
+        photo_share: Share of images taken by a person's free camera instead of the robot's
+            (:mod:`twin.datagen.photo_camera`; 0: every image from the hand camera).
+        photo_elevation_deg, photo_distance, photo_hfov_deg, photo_aim, photo_roll_deg: The
+            free camera's elevation, distance (m), horizontal field of view, aim offset from the
+            board centre (m) and roll.
+        board_looks: The board prints to choose from (:data:`twin.datagen.props.BOARD_LOOKS`;
+            ``printed`` is the robot's board).
+        board_specular, board_shininess: Ranges of the board's gloss.
+        wide_piece_sets: Whether the piece sets include the wide domain's
+            (:data:`WIDE_WHITE_PIECES`, :data:`WIDE_BLACK_PIECES`).
+        sharpen: Range of a phone's sharpening (unsharp-mask amount; 0: none).
+        downscale: Range of a phone's downscaling (the image shrunk by it and brought back to
+            its size; 1: none).
     """
 
     board_shift: float = 0.02
@@ -93,6 +113,19 @@ class Ranges:
     blur_sigma: tuple[float, float] = (0.4, 1.3)
     noise_sigma: tuple[float, float] = (1.0, 4.0)
     jpeg_quality: tuple[int, int] = (75, 96)
+    domain: str = "robot"
+    photo_share: float = 0.0
+    photo_elevation_deg: tuple[float, float] = (20.0, 90.0)
+    photo_distance: tuple[float, float] = (0.45, 1.0)
+    photo_hfov_deg: tuple[float, float] = (60.0, 75.0)
+    photo_aim: float = 0.04
+    photo_roll_deg: float = 8.0
+    board_looks: tuple[str, ...] = ("printed",)
+    board_specular: tuple[float, float] = (0.05, 0.35)
+    board_shininess: tuple[float, float] = (0.1, 0.6)
+    wide_piece_sets: bool = False
+    sharpen: tuple[float, float] = (0.0, 0.0)
+    downscale: tuple[float, float] = (1.0, 1.0)
 
 
 @dataclass
@@ -140,12 +173,14 @@ class CameraRequest:
     """Where the hand camera should be: a robot view plus a small world-frame shift and turn.
 
     :mod:`twin.kinematics.camera_rig` turns it into arm joint angles; the labels hold the camera
-    pose that results.
+    pose that results. View ``photo`` is a person's free camera instead
+    (:func:`twin.datagen.photo_camera.photo_pose`, in ``photo``); the arm is then hidden.
     """
 
     view: str
     shift: list[float]
     turn: list[float]
+    photo: dict | None = None
 
 
 @dataclass
@@ -165,6 +200,8 @@ class SensorParams:
     noise_shift: list[int]
     jpeg_quality: int
     auto_gains: list[float] | None = None
+    sharpen: float = 0.0
+    downscale: float = 1.0
 
 
 @dataclass
@@ -182,6 +219,7 @@ class SampleParams:
         camera: The camera request (possibly redrawn, see ``camera_draws``).
         camera_draws: How many camera requests were drawn until the board was in view.
         sensor: Sensor effects.
+        domain: The ranges' preset (:mod:`twin.datagen.domains`).
     """
 
     board_pose: list[float]
@@ -194,6 +232,7 @@ class SampleParams:
     camera: CameraRequest
     sensor: SensorParams
     camera_draws: int = 1
+    domain: str = "robot"
 
     def pose(self) -> config.BoardPose:
         """Return the board pose as a :class:`twin.config.BoardPose`."""
@@ -283,18 +322,21 @@ def _piece_material(rng: np.random.Generator, palette: dict) -> MaterialParams:
     names = sorted(palette)
     look = names[int(rng.integers(len(names)))]
     plastic = look.endswith("plastic")
-    spec = _u(rng, 0.35, 0.6) if plastic else _u(rng, 0.15, 0.4)
-    shine = _u(rng, 0.5, 0.8) if plastic else _u(rng, 0.2, 0.55)
+    glossy = look.startswith("glossy")
+    spec = _u(rng, 0.6, 0.95) if glossy else _u(rng, 0.35, 0.6) if plastic else _u(rng, 0.15, 0.4)
+    shine = _u(rng, 0.75, 0.95) if glossy else _u(rng, 0.5, 0.8) if plastic else _u(rng, 0.2, 0.55)
     return MaterialParams(look, _jitter(rng, palette[look], 0.08), spec, shine)
 
 
-def _draw_materials(rng: np.random.Generator) -> dict[str, MaterialParams]:
+def _draw_materials(rng: np.random.Generator, r: Ranges) -> dict[str, MaterialParams]:
     brightness = _u(rng, 0.78, 1.05)
     tint = np.array([1.0, _u(rng, 0.88, 1.0), _u(rng, 0.72, 0.95)]) * brightness
-    board = MaterialParams("printed", [*np.clip(tint, 0, 1).tolist(), 1.0], _u(rng, 0.05, 0.35),
-                           _u(rng, 0.1, 0.6))
-    white = _piece_material(rng, WHITE_PIECES)
-    black = _piece_material(rng, BLACK_PIECES)
+    board = MaterialParams("printed", [*np.clip(tint, 0, 1).tolist(), 1.0],
+                           _u(rng, *r.board_specular), _u(rng, *r.board_shininess))
+    if len(r.board_looks) > 1:  # drawn only then: the robot's draws stay as they were
+        board.look = r.board_looks[int(rng.integers(len(r.board_looks)))]
+    white = _piece_material(rng, WIDE_WHITE_PIECES if r.wide_piece_sets else WHITE_PIECES)
+    black = _piece_material(rng, WIDE_BLACK_PIECES if r.wide_piece_sets else BLACK_PIECES)
     table_look = TABLE_LOOKS[int(rng.integers(len(TABLE_LOOKS)))]
     colour = TABLE_COLOURS[int(rng.integers(len(TABLE_COLOURS)))]
     table = MaterialParams(table_look, _jitter(rng, colour, 0.12), _u(rng, 0.02, 0.3),
@@ -341,8 +383,22 @@ def _draw_distractors(rng: np.random.Generator, r: Ranges) -> list[DistractorPar
     return out
 
 
-def draw_camera(rng: np.random.Generator, r: Ranges) -> CameraRequest:
-    """Draw a camera request: mostly the ready view, now and then a side view; jittered."""
+def draw_camera(rng: np.random.Generator, r: Ranges, centre: np.ndarray | None = None,
+                aspect: float = 16 / 9) -> CameraRequest:
+    """Draw a camera request: mostly the ready view, now and then a side view; jittered.
+
+    With ``r.photo_share`` > 0, that share of the requests is a person's photo from anywhere
+    around the board (``centre``, the board's top centre; ``aspect``, the image's width over
+    height).
+    """
+    if r.photo_share > 0 and rng.random() < r.photo_share:
+        if centre is None:
+            nominal = config.BoardPose()
+            centre = np.array([nominal.x, nominal.y, nominal.z])
+        photo = photo_pose(rng, centre, elevation_deg=r.photo_elevation_deg,
+                           distance=r.photo_distance, hfov_deg=r.photo_hfov_deg, aim=r.photo_aim,
+                           roll_deg=r.photo_roll_deg, aspect=aspect)
+        return CameraRequest("photo", [0.0] * 3, [0.0] * 3, photo)
     u = rng.random()
     view = ("side_left" if u < r.side_view_share / 2 else
             "side_right" if u < r.side_view_share else "ready")
@@ -353,32 +409,41 @@ def draw_camera(rng: np.random.Generator, r: Ranges) -> CameraRequest:
 
 def _draw_sensor(rng: np.random.Generator, r: Ranges) -> SensorParams:
     wb = 1.0 + rng.uniform(-r.white_balance, r.white_balance, size=3)
-    return SensorParams(exposure_stops=_u(rng, *r.exposure_stops), gamma=_u(rng, *r.gamma),
-                        white_balance=(wb / wb.mean()).tolist(),
-                        blur_sigma=_u(rng, *r.blur_sigma), noise_sigma=_u(rng, *r.noise_sigma),
-                        noise_shift=rng.integers(0, NOISE_MARGIN, size=2).tolist(),
-                        jpeg_quality=int(rng.integers(r.jpeg_quality[0], r.jpeg_quality[1] + 1)))
+    sensor = SensorParams(exposure_stops=_u(rng, *r.exposure_stops), gamma=_u(rng, *r.gamma),
+                          white_balance=(wb / wb.mean()).tolist(),
+                          blur_sigma=_u(rng, *r.blur_sigma), noise_sigma=_u(rng, *r.noise_sigma),
+                          noise_shift=rng.integers(0, NOISE_MARGIN, size=2).tolist(),
+                          jpeg_quality=int(rng.integers(r.jpeg_quality[0], r.jpeg_quality[1] + 1)))
+    # A phone's processing, drawn only where its range is open (the robot's draws stay as
+    # they were).
+    if r.sharpen[1] > 0:
+        sensor.sharpen = _u(rng, *r.sharpen)
+    if r.downscale[0] < 1:
+        sensor.downscale = _u(rng, *r.downscale)
+    return sensor
 
 
-def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = Ranges()) -> SampleParams:
+def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = Ranges(),
+                aspect: float = 16 / 9) -> SampleParams:
     """Draw every randomized parameter of one image, in a fixed order.
 
     Args:
         rng: The image's generator (seeded from the data set seed and the image index).
         board: The position shown.
         ranges: The ranges to draw from.
+        aspect: The image's width over height (a photo camera's field of view).
     """
     board_pose = _draw_board_pose(rng, ranges)
     offsets, yaws = _draw_pieces(rng, board, ranges)
     centre = np.array([board_pose[0], board_pose[1], config.BoardPose().z])
     lights = _draw_lights(rng, centre, ranges)
     ambient = _u(rng, *ranges.ambient)
-    materials = _draw_materials(rng)
+    materials = _draw_materials(rng, ranges)
     distractors = _draw_distractors(rng, ranges)
-    camera = draw_camera(rng, ranges)
+    camera = draw_camera(rng, ranges, centre, aspect)
     sensor = _draw_sensor(rng, ranges)
     return SampleParams(board_pose, offsets, yaws, lights, ambient, materials, distractors,
-                        camera, sensor)
+                        camera, sensor, domain=ranges.domain)
 
 
 def params_to_json(params: SampleParams) -> str:

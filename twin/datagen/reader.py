@@ -33,7 +33,7 @@ from twin.datagen.manifest import Manifest, read_manifest
 from twin.datagen.codec import decode_image
 from twin.core.piece_classes import LABEL_SYMBOLS
 from twin.datagen.shards import ShardFile, shard_name
-from twin.perception import crops
+from twin.perception import board_side, crops
 from twin.perception.projection import BoardImageGeometry, project_board
 
 
@@ -113,15 +113,24 @@ class StoredSample:
         """Square -> FEN symbol of its piece."""
         return {sq: LABEL_SYMBOLS[c] for sq, c in enumerate(self.row["pieces"]) if c >= 0}
 
+    def seen(self) -> tuple[BoardImageGeometry, np.ndarray]:
+        """The geometry the crops are cut from, as the recognizer cuts them: the board turned so
+        that its edge nearest the camera is rank 1's, and ``at[square]``, the turned board's
+        square over ``square`` (:func:`twin.perception.board_side.as_seen`; the robot's views
+        stand on White's side, where nothing turns)."""
+        return board_side.as_seen(self.geometry())
+
     def occupancy_crops(self, squares: Iterable[chess.Square] = chess.SQUARES) -> np.ndarray:
         """Cut the 100 x 100 occupancy crops (N, 100, 100, 3) RGB of some squares."""
-        return crops.occupancy_crops(self.image(), self.geometry(), list(squares))
+        view, at = self.seen()
+        return crops.occupancy_crops(self.image(), view, [int(at[s]) for s in squares])
 
     def piece_crops(self, squares: Iterable[chess.Square] | None = None) -> np.ndarray:
         """Cut the 100 x 200 piece crops (N, 200, 100, 3) RGB of some squares (default: occupied)."""
         if squares is None:
             squares = [int(s) for s in np.flatnonzero(self.occupancy())]
-        return crops.piece_crops(self.image(), self.geometry(), list(squares))
+        view, at = self.seen()
+        return crops.piece_crops(self.image(), view, [int(at[s]) for s in squares])
 
     def params(self) -> dict:
         """The randomized parameters of the image."""

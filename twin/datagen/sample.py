@@ -32,6 +32,8 @@ from twin.scenes.sensor import Sensor
 MAX_CAMERA_DRAWS = 20
 #: The playing area must lie this far inside the image (fraction of the width).
 VIEW_MARGIN = 0.01
+#: The view (and camera) of a person's photo (:mod:`twin.datagen.photo_camera`).
+PHOTO_VIEW = "photo"
 
 
 @dataclass
@@ -88,10 +90,17 @@ class Sample:
 
 
 def build_pool_scene(cfg: GenerationConfig) -> TwinScene:
-    """Build the generator's scene: the piece pool, the props, the arm at the ready view."""
+    """Build the generator's scene: the piece pool, the props (the domain's board looks), the arm
+    at the ready view, and the free ``photo`` camera."""
     offscreen = (cfg.width, cfg.height)
+    looks = tuple(cfg.ranges.board_looks)
+
+    def extend(spec) -> None:
+        props.add_props(spec, board_looks=looks)
+        spec.worldbody.add_camera(name=PHOTO_VIEW, pos=[0.0, 0.0, 1.0], fovy=60.0)
+
     return build_scene(SceneConfig(pool=True, reserve=False, offscreen=offscreen,
-                                   arm_pose="ready"), extend=props.add_props)
+                                   arm_pose="ready"), extend=extend)
 
 
 class SampleMaker:
@@ -112,8 +121,9 @@ class SampleMaker:
         self.sensor = Sensor(cfg.width, cfg.height, cfg.seed)
         self._bodies = [piece_body_name(p.name) for p in pool_parking()]
         self.visibility = VisibilityEstimator(model, self._bodies)
-        self.camera = render.camera_name(self.scene, "hand")
+        self.camera = render.camera_name(self.scene, "hand")  # the robot's views' camera
         self.K = render.intrinsics(self.scene, "hand", cfg.width, cfg.height).matrix()
+        self.aspect = cfg.width / cfg.height
         self._base_labels = np.zeros(model.ngeom, np.uint8)
         for g in range(model.ngeom):
             name = model.geom(g).name
@@ -138,27 +148,37 @@ class SampleMaker:
         return [g for g in culling.flat_geoms_below(self.scene.model, self.scene.data, top)
                 if self._base_labels[g] == 0]
 
-    def _geometry(self, pose: config.BoardPose) -> tuple[np.ndarray, BoardImageGeometry]:
-        T = render.extrinsics(self.scene, "hand")
-        return T, project_board(pose, self.K, T)
+    def _view(self, params: SampleParams) -> str:
+        """The view an image is taken from: the hand camera, or a person's photo camera."""
+        return PHOTO_VIEW if params.camera.view == PHOTO_VIEW else "hand"
+
+    def _geometry(self, params: SampleParams, pose: config.BoardPose
+                  ) -> tuple[np.ndarray, np.ndarray, BoardImageGeometry]:
+        view = self._view(params)
+        K = render.intrinsics(self.scene, view, self.cfg.width, self.cfg.height).matrix()
+        T = render.extrinsics(self.scene, view)
+        return K, T, project_board(pose, K, T)
 
     def _in_view(self, geometry: BoardImageGeometry) -> bool:
         return geometry.inside_image(self.cfg.width, self.cfg.height,
                                      margin_px=VIEW_MARGIN * self.cfg.width)
 
     def _place_camera(self, rng: np.random.Generator, params: SampleParams,
-                      pose: config.BoardPose) -> tuple[np.ndarray, BoardImageGeometry]:
-        """Redraw the camera request until the playing area is in view (then: no jitter)."""
-        T, geometry = self._geometry(pose)
+                      pose: config.BoardPose) -> tuple[np.ndarray, np.ndarray, BoardImageGeometry]:
+        """Redraw the camera request until the playing area is in view (then: the robot's
+        ready view without jitter, a photo camera's fallback too)."""
+        K, T, geometry = self._geometry(params, pose)
+        centre = np.array([pose.x, pose.y, pose.z])
         while not self._in_view(geometry) and params.camera_draws <= MAX_CAMERA_DRAWS:
             if params.camera_draws < MAX_CAMERA_DRAWS:
-                params.camera = draw_camera(rng, self.cfg.ranges)
+                params.camera = draw_camera(rng, self.cfg.ranges, centre, self.aspect)
             else:
-                params.camera = CameraRequest(params.camera.view, [0.0] * 3, [0.0] * 3)
+                view = "ready" if params.camera.view == PHOTO_VIEW else params.camera.view
+                params.camera = CameraRequest(view, [0.0] * 3, [0.0] * 3)
             params.camera_draws += 1
             self.stage.move_camera(params)
-            T, geometry = self._geometry(pose)
-        return T, geometry
+            K, T, geometry = self._geometry(params, pose)
+        return K, T, geometry
 
     @staticmethod
     def _square_arrays(board: chess.Board, params: SampleParams):
@@ -180,14 +200,14 @@ class SampleMaker:
         seed = sample_seed(self.cfg.seed, index)
         rng = np.random.default_rng(seed)
         board = chess.Board(fen)
-        params = draw_params(rng, board, self.cfg.ranges)
+        params = draw_params(rng, board, self.cfg.ranges, self.aspect)
         placements = self.stage.apply(params, board).placements
         pose = params.pose()
-        T, geometry = self._place_camera(rng, params, pose)
-        self.renderer.update(self.scene.data, self.camera)
+        K, T, geometry = self._place_camera(rng, params, pose)
+        self.renderer.update(self.scene.data, render.camera_name(self.scene, self._view(params)))
         bgr, depth = self.renderer.bgr(depth=self.cfg.depth)
         labels = self.renderer.labels(self.geom_labels(placements), self.under_pieces())
-        vis = self.visibility.estimate(labels, placements, self.scene.data, self.K, T)
+        vis = self.visibility.estimate(labels, placements, self.scene.data, K, T)
         bgr, params.sensor.auto_gains = self.sensor.apply(bgr, params.sensor)
         pieces, offsets, yaws = self._square_arrays(board, params)
         return Sample(
@@ -197,7 +217,7 @@ class SampleMaker:
             depth=encode_depth(depth) if depth is not None else None,
             corners_px=geometry.corners_px.astype(np.float32),
             grid_px=geometry.grid_px.astype(np.float32),
-            K=self.K.copy(), T_world_cam=T,
+            K=K, T_world_cam=T,
             board_pose=np.array([pose.x, pose.y, pose.yaw, pose.z]),
             joint_qpos=self.stage.joint_positions(),
             pieces=pieces, visible_px=vis.visible_px.astype(np.int32),

@@ -169,4 +169,28 @@ class Sensor:
         dy, dx = params.noise_shift
         noise = self._bank[dy:dy + self.height, dx:dx + self.width]
         s = params.noise_sigma / _BANK_SIGMA
-        return cv2.addWeighted(out, 1.0, noise, s, -_BANK_OFFSET * s), auto[::-1].round(4).tolist()
+        out = cv2.addWeighted(out, 1.0, noise, s, -_BANK_OFFSET * s)
+        return phone_processing(out, getattr(params, "sharpen", 0.0),
+                                getattr(params, "downscale", 1.0)), auto[::-1].round(4).tolist()
+
+
+def phone_processing(bgr: np.ndarray, sharpen: float = 0.0, downscale: float = 1.0) -> np.ndarray:
+    """Return an image as a phone's processing leaves it: sharpened, then downscaled.
+
+    Args:
+        bgr: (H, W, 3) uint8 image.
+        sharpen: Unsharp-mask amount (0: none): the image plus ``sharpen`` times its difference
+            from a 1.5 px blur of it, as phones sharpen their demosaiced images.
+        downscale: The image shrunk to this fraction of its size (area average) and brought back
+            (bilinear), as a phone's or a messenger's resizing leaves it (1: none).
+    """
+    out = bgr
+    if sharpen > 0:
+        blurred = cv2.GaussianBlur(out, (0, 0), 1.5)
+        out = cv2.addWeighted(out, 1.0 + sharpen, blurred, -sharpen, 0.0)
+    if downscale < 1:
+        h, w = out.shape[:2]
+        small = cv2.resize(out, (max(1, round(w * downscale)), max(1, round(h * downscale))),
+                           interpolation=cv2.INTER_AREA)
+        out = cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR)
+    return out
