@@ -58,7 +58,9 @@ class Look:
 
     Attributes:
         found: Whether the piece was seen.
-        xy: Its estimated world (x, y) (the believed position if not found).
+        xy: Its estimated world (x, y) (the believed position if not found); with a hand-eye
+            check that found the gripper, through the corrected camera (the frame of
+            :func:`recalibrated`'s belief).
         points: How many points the estimate rests on.
         hand_eye: The hand-eye check of the same image (None: not made).
         calibration_optical: The calibration's translation error the check measured, in the
