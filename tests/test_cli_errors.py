@@ -179,6 +179,8 @@ ROWS = [
     ("play-engine-not-executable", ["play", "--engine", "{d}/notes.txt", "--out", "{d}/game"],
      "executable"),
     ("play-both-human", ["play", "--white", "human", "--out", "{d}/game"], "both human"),
+    ("play-check-without-belief",
+     ["play", "--hand-eye-check", "--belief", "truth", "--out", "{d}/game"], "--hand-eye-check"),
     ("play-game-without-replay", ["play", "--game", "2", "--out", "{d}/game"], "--replay"),
     ("play-replay-not-a-pgn", ["play", "--replay", "{d}/notes.txt", "--out", "{d}/game"],
      "notes.txt"),

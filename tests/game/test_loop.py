@@ -198,3 +198,33 @@ def test_a_move_the_robot_cannot_plan_halts_the_game_with_the_reason(tmp_path, m
     last = _log(tmp_path)[-1]
     assert last["move"]["success"] is False and "cannot point down" in last["halt"]
     assert (tmp_path / "summary.json").is_file()
+
+
+@pytest.mark.slow
+def test_a_robot_that_checks_its_calibration_on_its_gripper_aims_at_the_true_squares():
+    import numpy as np
+
+    from twin import config
+    from twin.board_geometry import square_centre_world
+    from twin.game.loop import _belief
+    from twin.perception.localization_scene import true_board_pose
+    from twin.robot.runner import MotionRunner
+    from twin.scenes.builder import SceneConfig, build_scene
+
+    errors = {}
+    for check in (False, True):
+        runner = MotionRunner(build_scene(SceneConfig(fen=chess.STARTING_FEN)))
+        world, hand = _belief(runner, 9, "localized", check)  # seed 9: a bad calibration draw
+        try:
+            aim = world.square_xy(chess.E2) + world.commanded_offset()[:2] + runner.arm_error[:2]
+            truth = square_centre_world(chess.E2, true_board_pose(runner.scene))[:2]
+            errors[check] = float(np.linalg.norm(aim - truth))
+            assert (hand.gripper is not None) == check
+            expected = (0.0, 0.0) if check else config.SYSTEM_ERROR_COMPENSATION
+            assert world.compensation == pytest.approx(expected)
+        finally:
+            hand.close()
+    assert errors[False] > 0.008  # 11-14 mm off even with the paper's compensation
+    assert errors[True] < 0.0025
+    with pytest.raises(GameError, match="--hand-eye-check needs --belief localized"):
+        GameSettings(hand_eye_check=True, belief="truth").check()

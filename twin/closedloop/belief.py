@@ -10,7 +10,9 @@ arm's positioning at the hover pose; the board height its own error.
 
 :class:`HoverCapture` renders the clean hover image of a scene once (the arm briefly set to the
 hover pose, then back); :func:`localize_belief` adds each capture's fresh sensor noise and
-localizes. A benchmark condition reuses the clean image for its trials: between them only the
+localizes. :func:`hover_hand_eye` checks the calibration on the gripper in a depth image at the
+hover pose (:mod:`twin.closedloop.finger_check`), for a robot that recalibrates its belief before
+it moves. A benchmark condition reuses the clean image for its trials: between them only the
 piece's yaw changes, which the markers do not see. (``twin localize`` also jitters the lights
 between captures; the benchmark's captures differ by their sensor noise only.)
 """
@@ -24,7 +26,9 @@ import mujoco
 import numpy as np
 
 from twin import config
+from twin.closedloop.depth_view import take_depth_view
 from twin.closedloop.error_model import ErrorDraw
+from twin.closedloop.finger_check import GripperModel, HandEyeCheck, measure
 from twin.perception import markers as _markers
 from twin.perception.localization_scene import LOCALIZATION_VIEW, set_arm_pose
 from twin.perception.localize import BoardFit
@@ -125,3 +129,23 @@ def localized_world(
     """Return the robot's world model from its localization (and the localization)."""
     loc = localize_belief(capture, draw, rng)
     return WorldModel.localized(scene, loc.board_pose, compensation), loc
+
+
+def hover_hand_eye(scene: TwinScene, renderer: SceneRenderer, draw: ErrorDraw,
+                   rng: np.random.Generator, gripper: GripperModel
+                   ) -> tuple[HandEyeCheck, tuple[float, float, float] | None]:
+    """Check the calibration on the gripper in a depth image at the hover pose.
+
+    The arm is set to the hover pose and back, as for :meth:`HoverCapture.take`; the check and
+    the error in the camera's optical frame (None if the gripper was not found) are
+    :func:`twin.closedloop.finger_check.measure`'s.
+    """
+    data = scene.data
+    saved = data.qpos.copy(), data.qvel.copy(), data.ctrl.copy()
+    try:
+        set_arm_pose(scene, LOCALIZATION_VIEW)
+        view = take_depth_view(scene, renderer, draw, rng)
+        return measure(view, data, gripper, np.asarray(draw.arm_board, dtype=float))
+    finally:
+        data.qpos[:], data.qvel[:], data.ctrl[:] = saved
+        mujoco.mj_forward(scene.model, data)

@@ -11,12 +11,15 @@ so the calibration error, from the image alone (no truth):
 1. :class:`GripperModel` samples the visible surfaces of the hand's and the fingers' geoms in
    their bodies' frames (the robot's CAD: the printed fingers' boxes and the hand's mesh), with
    their outward normals, once per scene;
-2. :func:`check_hand_eye` takes the look's points nearer than :data:`NEAR_DEPTH` (nothing but
-   the gripper comes that close to the camera at the approach height), back-projected through
-   the believed camera, poses the model where the robot believes its gripper is, keeps the model
-   points that face the camera, and fits the translation between the two clouds by trimmed
-   point-to-point ICP (translation only: the calibration's rotation error, 0.1 deg, moves the
-   gripper's points by 0.1-0.2 mm at 5-12 cm).
+2. :func:`check_hand_eye` takes a depth image's points nearer than :data:`NEAR_DEPTH` (nothing
+   but the gripper comes that close to the camera, from the approach height up), back-projected
+   through the believed camera (:mod:`twin.closedloop.depth_view`), poses the model where the
+   robot believes its gripper is, keeps the model points that face the camera, and fits the
+   translation between the two clouds by trimmed point-to-point ICP (translation only: the
+   calibration's rotation error, 0.1 deg, moves the gripper's points by 0.1-0.2 mm at 5-12 cm).
+   :func:`measure` does both for one :class:`~twin.closedloop.depth_view.DepthView` and returns
+   the error in the camera's optical frame too, which :func:`recalibrated` turns into the
+   correction of a localized board.
 
 What the check cannot see: the rotation error (it moves the board's points at 0.6 m by about
 1 mm, the gripper's by 0.2 mm) and the arm's own positioning error (camera and fingers move
@@ -34,7 +37,10 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
+from twin.closedloop.depth_view import DepthView
 from twin.core.transforms import quat_matrix
+from twin.perception.projection import camera_to_world
+from twin.robot.world_model import WorldModel
 from twin.scenes.builder import PANDA_PREFIX, TwinScene
 
 #: The bodies whose geoms the camera sees at the image's edge.
@@ -154,6 +160,43 @@ def check_hand_eye(observed: np.ndarray, model_points: np.ndarray) -> HandEyeChe
             break
     found = rms <= MAX_RMS
     return HandEyeCheck(found, t if found else np.zeros(3), int(inliers.sum()), rms)
+
+
+def measure(view: DepthView, data: mujoco.MjData, gripper: GripperModel,
+            arm_offset: np.ndarray) -> tuple[HandEyeCheck, tuple[float, float, float] | None]:
+    """Check the calibration on the gripper in one depth image.
+
+    Args:
+        view: The depth image as the robot sees it.
+        data: The arm's state (the model's pose, by forward kinematics).
+        gripper: The robot's model of its gripper.
+        arm_offset: How far the real arm stands from where the robot believes it (m).
+
+    Returns:
+        The check and, when it found the gripper, the calibration's translation error in the
+        camera's optical frame (m); else None.
+    """
+    points = view.camera_points[::PIXEL_STRIDE, ::PIXEL_STRIDE]
+    T = view.T_world_camera
+    near = camera_to_world(points[points[..., 2] < NEAR_DEPTH], T)
+    check = check_hand_eye(near, gripper.visible_points(data, T[:3, 3], arm_offset))
+    if not check.found:
+        return check, None
+    return check, tuple(float(v) for v in T[:3, :3].T @ check.offset)
+
+
+def recalibrated(world: WorldModel, calibration_optical, R_hover_camera: np.ndarray) -> WorldModel:
+    """Return the belief with its board corrected by a measured calibration error.
+
+    The error (the camera's optical frame) is turned into the world by the hover view's believed
+    camera rotation, as it moved the localized board; the belief then adds no compensation
+    (:meth:`twin.robot.world_model.WorldModel.recalibrated`). Without a measurement (None) the
+    belief is returned as it is.
+    """
+    if calibration_optical is None:
+        return world
+    shift = np.asarray(R_hover_camera, dtype=float) @ np.asarray(calibration_optical)
+    return world.recalibrated(shift[:2])
 
 
 def _geom_mesh(model: mujoco.MjModel, g: int) -> trimesh.Trimesh | None:

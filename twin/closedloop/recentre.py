@@ -1,25 +1,24 @@
 """Closed-loop re-centring: look at the piece before descending and correct the grasp point.
 
 From the approach pose above the square (the first point of the grasp), the arm makes a short
-move at the same height that brings the hand camera (the ZED2, a stereo camera) over the piece
-as the robot believes it, the hand turned as it was for the localization (from the approach pose
-itself the fingers hide much of a small piece), and the camera takes a depth image of it. Every
-pixel is back-projected through the intrinsics and the camera pose the robot *believes* (the
-same hand-eye calibration and arm error as its localization: no truth), the points that stand above the believed board by the upper half
-of the piece's height are kept within :data:`SEARCH_RADIUS` of where the piece was believed, and
-the centroid of the top :data:`TOP_BAND` of them is the piece's axis: the pawn's ball and the
-king's cross sit on it. The fingers, higher than any piece at the approach pose, are left out by
-the height window. The depth carries relative Gaussian noise
-(:data:`twin.config.DEPTH_NOISE_RELATIVE`).
+move at the same height that brings the hand camera over the piece as the robot believes it,
+the hand turned as it was for the localization (from the approach pose itself the fingers hide
+much of a small piece), and the camera takes a depth image, back-projected through the camera
+the robot believes (:mod:`twin.closedloop.depth_view`: no truth). The points that stand above
+the believed board by the upper half of the piece's height are kept within
+:data:`SEARCH_RADIUS` of where the piece was believed, and the centroid of the top
+:data:`TOP_BAND` of them is the piece's axis: the pawn's ball and the king's cross sit on it.
+The fingers, higher than any piece at the approach pose, are left out by the height window.
 
 Through the believed camera alone, the look's estimate carries the calibration's error, as the
 localized board does: it finds the piece relative to the square, not relative to the fingers.
 Given a :class:`~twin.closedloop.finger_check.GripperModel`, the same depth image also shows the
-hand and the right finger, and :func:`~twin.closedloop.finger_check.check_hand_eye` measures the
+hand and the right finger, and :func:`~twin.closedloop.finger_check.measure` finds the
 calibration's translation error from them; the piece's estimate is then taken through the
-corrected camera, and :func:`recalibrated` corrects the localized board by the same error, turned
-into the hover view's frame. The measurement replaces the paper's compensation (which corrects
-the same system error by a fixed amount), so the recalibrated belief adds none.
+corrected camera, and :func:`~twin.closedloop.finger_check.recalibrated` corrects the localized
+board by the same error, turned into the hover view's frame. The measurement replaces the
+paper's compensation (which corrects the same system error by a fixed amount), so the
+recalibrated belief adds none.
 """
 
 from __future__ import annotations
@@ -30,20 +29,17 @@ import chess
 import numpy as np
 
 from twin import config
+from twin.closedloop.depth_view import SIZE as LOOK_SIZE
+from twin.closedloop.depth_view import take_depth_view
 from twin.closedloop.error_model import ErrorDraw
-from twin.closedloop.finger_check import (NEAR_DEPTH, PIXEL_STRIDE, GripperModel, HandEyeCheck,
-                                          check_hand_eye)
+from twin.closedloop.finger_check import GripperModel, HandEyeCheck, measure
 from twin.core.plan import Step
-from twin.perception.projection import camera_to_world
 from twin.robot.runner import MotionRunner
 from twin.robot.waypoints import step_chain
 from twin.robot.world_model import WorldModel
 from twin.scenes.builder import TwinScene
-from twin.scenes.render import SceneRenderer, extrinsics, intrinsics
+from twin.scenes.render import SceneRenderer
 
-#: The hand camera's view name and the look's depth image size (px).
-LOOK_VIEW = "hand"
-LOOK_SIZE = (640, 360)
 #: m: how far from its believed position the piece is looked for.
 SEARCH_RADIUS = 0.035
 #: m: the top band of the piece's points whose centroid is its axis.
@@ -60,7 +56,7 @@ class Look:
         found: Whether the piece was seen.
         xy: Its estimated world (x, y) (the believed position if not found); with a hand-eye
             check that found the gripper, through the corrected camera (the frame of
-            :func:`recalibrated`'s belief).
+            :func:`~twin.closedloop.finger_check.recalibrated`'s belief).
         points: How many points the estimate rests on.
         hand_eye: The hand-eye check of the same image (None: not made).
         calibration_optical: The calibration's translation error the check measured, in the
@@ -96,29 +92,14 @@ def look_at_piece(scene: TwinScene, renderer: SceneRenderer, draw: ErrorDraw,
         gripper: The robot's model of its gripper: check the calibration on it and take the
             piece through the corrected camera (None: the believed camera as it is).
     """
-    width, height = LOOK_SIZE
-    depth = renderer.render(LOOK_VIEW, width, height, depth=True).astype(float)
-    depth = depth * (1.0 + config.DEPTH_NOISE_RELATIVE * rng.standard_normal(depth.shape))
-    K = intrinsics(scene, LOOK_VIEW, width, height).matrix()
-    scale = width / config.CAMERA_WIDTH  # the principal-point error is given at HD1080
-    Kb = draw.believed_intrinsics(K)
-    Kb[:2, 2] = K[:2, 2] + (Kb[:2, 2] - K[:2, 2]) * scale
-    T = draw.believed_camera(extrinsics(scene, LOOK_VIEW), draw.arm_board)
-    v, u = np.mgrid[0:height, 0:width]
-    x = (u - Kb[0, 2]) / Kb[0, 0] * depth
-    y = (v - Kb[1, 2]) / Kb[1, 1] * depth
-    camera_points = np.stack([x, y, depth], axis=-1)
-    points = camera_to_world(camera_points.reshape(-1, 3), T)
+    view = take_depth_view(scene, renderer, draw, rng, LOOK_SIZE)
+    points = view.world_points()
     check, optical = None, None
     if gripper is not None:
-        near = camera_points[::PIXEL_STRIDE, ::PIXEL_STRIDE]
-        near = near[near[..., 2] < NEAR_DEPTH]
-        check = check_hand_eye(camera_to_world(near, T),
-                               gripper.visible_points(scene.data, T[:3, 3], draw.arm_board))
+        check, optical = measure(view, scene.data, gripper, draw.arm_board)
         if check.found:
             points = points - check.offset
             believed_xy = np.asarray(believed_xy, dtype=float) - check.offset[:2]
-            optical = tuple(float(v) for v in T[:3, :3].T @ check.offset)
     piece_height = config.PIECE_DIMENSIONS[piece_type][0]
     rise = points[:, 2] - board_z
     near = np.hypot(points[:, 0] - believed_xy[0], points[:, 1] - believed_xy[1]) < SEARCH_RADIUS
@@ -129,19 +110,6 @@ def look_at_piece(scene: TwinScene, renderer: SceneRenderer, draw: ErrorDraw,
     top = piece[piece[:, 2] > piece[:, 2].max() - TOP_BAND]
     xy = top[:, :2].mean(axis=0)
     return Look(True, (float(xy[0]), float(xy[1])), int(len(top)), check, optical)
-
-
-def recalibrated(world: WorldModel, look: Look, R_hover_camera: np.ndarray) -> WorldModel:
-    """Return the belief with its board corrected by the calibration error a look measured.
-
-    The error (the camera's optical frame) is turned into the world by the hover view's believed
-    camera rotation, as it moved the localized board; the belief then adds no compensation (see
-    the module). Without a measurement the belief is returned as it is.
-    """
-    if look.calibration_optical is None:
-        return world
-    shift = np.asarray(R_hover_camera, dtype=float) @ np.asarray(look.calibration_optical)
-    return world.recalibrated(shift[:2])
 
 
 def recentre(runner: MotionRunner, renderer: SceneRenderer, draw: ErrorDraw, world: WorldModel,

@@ -43,8 +43,7 @@ import numpy as np
 from twin import board_geometry
 from twin.closedloop.belief import HoverCapture, localized_world
 from twin.closedloop.error_model import ErrorModel
-from twin.closedloop.finger_check import GripperModel
-from twin.closedloop.recentre import recalibrated
+from twin.closedloop.finger_check import GripperModel, recalibrated
 from twin.closedloop.recentre import recentre as recentre_piece
 from twin.core import motion_config
 from twin.core.grasp_shifts import Condition, target_square
@@ -247,7 +246,8 @@ class GraspRig:
                                       self.capture.camera_from_tcp,
                                       self.gripper if hand_eye_check else None)
                 R_hover = draw.believed_camera(self.capture.T_world_cam, draw.arm_hover)[:3, :3]
-                world = recalibrated(world, look, R_hover).with_piece(self.name, look.xy)
+                world = recalibrated(world, look.calibration_optical, R_hover).with_piece(
+                    self.name, look.xy)
                 offset = world.commanded_offset() + runner.arm_error
                 result.look = look.to_dict()
                 result.look_wall_s = time.perf_counter() - look_wall

@@ -50,7 +50,8 @@ def settings_from(args: argparse.Namespace):
         human_elo=args.human_elo, human_depth=args.human_depth, replay=args.replay,
         game=args.game, plies=args.plies, perception=args.perception, models=args.models,
         capture_size=_size(args.capture_size), seed=args.seed,
-        belief=args.belief, speed=parse_speed(args.speed), gestures=not args.no_gestures,
+        belief=args.belief, hand_eye_check=args.hand_eye_check, speed=parse_speed(args.speed),
+        gestures=not args.no_gestures,
         speak=args.speak,
         video=args.video, llm_endpoint=args.llm_endpoint, llm_key=args.llm_key,
         llm_model=args.llm_model, panda=args.panda)
@@ -132,6 +133,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     play.add_argument("--belief", choices=("localized", "truth"), default="localized",
                       help="what the robot's motion plans from: its own localization of the "
                            "board (default) or the truth (an oracle, for fast tests)")
+    play.add_argument("--hand-eye-check", action="store_true",
+                      help="with the localized belief: check the calibration on the gripper in "
+                           "a hand-camera depth image at the hover pose and recalibrate the "
+                           "belief (no compensation added; docs/grasping.md)")
     play.add_argument("--speed", default=str(config.SPEED_SCALE),
                       help=f"speed scale of the joint limits in (0, 1] (default: the real "
                            f"robot's {config.SPEED_SCALE})")

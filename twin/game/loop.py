@@ -53,6 +53,7 @@ class GameSettings:
     capture_size: tuple[int, int] | None = None
     seed: int = 0
     belief: str = "localized"
+    hand_eye_check: bool = False
     speed: float = config.SPEED_SCALE
     gestures: bool = True
     speak: bool = False
@@ -75,6 +76,9 @@ class GameSettings:
             raise GameError("--replay needs a human side to replay the game's moves")
         if bool(self.llm_endpoint) != bool(self.llm_key):
             raise GameError("--llm-endpoint and --llm-key go together")
+        if self.hand_eye_check and self.belief != "localized":
+            raise GameError("--hand-eye-check needs --belief localized: the oracle has no "
+                            "calibration to check")
         if self.perception not in PERCEPTIONS:
             raise GameError(f"--perception must be one of {', '.join(PERCEPTIONS)}, "
                             f"got {self.perception!r}")
@@ -109,15 +113,19 @@ def _board(settings: GameSettings, records: list[dict]) -> chess.Board:
     return board
 
 
-def _belief(runner, seed: int, belief: str):
+def _belief(runner, seed: int, belief: str, hand_eye_check: bool = False):
     """The robot's belief and its look at a piece (:class:`twin.game.recovery.HandLook`).
 
     ``localized``: the board localized from the hover captures through the fitted error model,
-    one draw for the game (its calibration); the look goes through the same draw. ``truth``:
-    the oracle's belief, and a look without errors.
+    one draw for the game (its calibration); the look goes through the same draw. With
+    ``hand_eye_check`` the robot then checks that calibration on its gripper in a depth image at
+    the hover pose and recalibrates its belief (no compensation added; its looks check it
+    again, :mod:`twin.closedloop.finger_check`). ``truth``: the oracle's belief, and a look
+    without errors.
     """
-    from twin.closedloop.belief import HoverCapture, localized_world
+    from twin.closedloop.belief import HoverCapture, hover_hand_eye, localized_world
     from twin.closedloop.error_model import ErrorModel
+    from twin.closedloop.finger_check import GripperModel, recalibrated
     from twin.game.recovery import HandLook
     from twin.robot.world_model import WorldModel
     from twin.scenes.render import SceneRenderer
@@ -132,8 +140,17 @@ def _belief(runner, seed: int, belief: str):
     draw = ErrorModel().draw(rng, capture.T_world_cam[:3, :3])
     world, _ = localized_world(runner.scene, capture, draw, rng, config.SYSTEM_ERROR_COMPENSATION)
     runner.arm_error = np.asarray(draw.arm_board, dtype=float)
+    gripper = None
+    if hand_eye_check:
+        gripper = GripperModel(runner.scene)
+        check, optical = hover_hand_eye(runner.scene, renderer, draw, look_rng, gripper)
+        R_hover = draw.believed_camera(capture.T_world_cam, draw.arm_hover)[:3, :3]
+        world = recalibrated(world, optical, R_hover)
+        offset = ", ".join(f"{v:.1f}" for v in check.to_dict()["offset_mm"])
+        print(f"play: hand-eye check: {'found' if check.found else 'not found'}, "
+              f"calibration off by ({offset}) mm", flush=True)
     return world, HandLook(runner.scene, draw, look_rng, renderer, capture.hand_yaw,
-                           capture.camera_from_tcp)
+                           capture.camera_from_tcp, gripper)
 
 
 def _human(settings: GameSettings, engine_path: Path, stack):
@@ -203,7 +220,7 @@ def play(settings: GameSettings, out: str | Path, resume: bool = False, human=No
             human = _human(settings, engine_path, stack)
         scene = build_scene(SceneConfig(fen=board.fen(), panda_path=settings.panda))
         runner = MotionRunner(scene, speed=settings.speed)
-        world, hand = _belief(runner, settings.seed, settings.belief)
+        world, hand = _belief(runner, settings.seed, settings.belief, settings.hand_eye_check)
         stack.callback(hand.close)
         if settings.video:
             from twin.robot.video import VideoRecorder

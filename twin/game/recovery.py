@@ -49,6 +49,9 @@ class HandLook:
         hand_yaw: The hand's yaw at the hover pose (rad; from a hover capture taken at the
             first look when None).
         camera_from_tcp: World vector from the TCP to the camera at that yaw (m; likewise).
+        gripper: The robot's model of its gripper, when it checks its calibration on it (the
+            look then finds the piece through the corrected camera, as the recalibrated belief
+            it plans from; :mod:`twin.closedloop.finger_check`); None: it does not.
     """
 
     scene: object
@@ -57,6 +60,7 @@ class HandLook:
     renderer: object = None
     hand_yaw: float | None = None
     camera_from_tcp: np.ndarray | None = None
+    gripper: object = None
 
     def look(self, runner, world, step, name: str):
         """Go over the piece the robot believes ``name`` is and look (a
@@ -74,7 +78,7 @@ class HandLook:
             self.hand_yaw, self.camera_from_tcp = capture.hand_yaw, capture.camera_from_tcp
         offset = world.commanded_offset() + runner.arm_error
         return recentre(runner, self.renderer, self.draw, world, step, name, offset, self.rng,
-                        self.hand_yaw, self.camera_from_tcp)
+                        self.hand_yaw, self.camera_from_tcp, self.gripper)
 
     def close(self) -> None:
         if self.renderer is not None:
