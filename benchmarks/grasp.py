@@ -91,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ablation-trials", type=int, default=1)
     parser.add_argument("--only", default=None, help="comma-separated configuration names")
     args = parser.parse_args(argv)
+    head = commit()  # the checkout the trials run, not the one the results are written at
     configs = configurations(args.ablation_trials)
     if args.only:
         configs = {k: v for k, v in configs.items() if k in args.only.split(",")}
@@ -133,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
         write_json_atomic(work / name / "summary.json", summary)
         write_report(summary, work / name)
         summaries[name] = summary
-    write_results(summaries, work)
+    write_results(summaries, work, head)
     return 0
 
 
@@ -213,11 +214,11 @@ def _look_only(summaries: dict[str, dict]) -> dict | None:
             "failures": only["failures"]}
 
 
-def write_results(summaries: dict[str, dict], work: Path) -> None:
+def write_results(summaries: dict[str, dict], work: Path, head: str | None = None) -> None:
     paper = summaries.get("compensated")
     recentre = summaries.get("recentre_compensated")
     result = {
-        "benchmark": "grasp", "machine": machine_info(), "commit": commit(),
+        "benchmark": "grasp", "machine": machine_info(), "commit": head,
         "protocol": "2 pieces x 4 squares x 9 positions x 10 trials = 720 grasps per configuration",
         "error_model": ErrorModel().to_dict(),
         "compensation_mm": [v * 1e3 for v in config.SYSTEM_ERROR_COMPENSATION],
