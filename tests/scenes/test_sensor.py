@@ -20,6 +20,8 @@ class _Params:
     blur_sigma: float = 0.0
     noise_sigma: float = 3.0
     noise_shift: tuple = (5, 7)
+    sharpen: float = 0.0
+    downscale: float = 1.0
 
 
 def _grey(level: int) -> np.ndarray:

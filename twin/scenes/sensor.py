@@ -117,6 +117,8 @@ class SensorSettings(Protocol):
     blur_sigma: float
     noise_sigma: float
     noise_shift: Sequence[int]
+    sharpen: float
+    downscale: float
 
 
 class Sensor:
@@ -170,8 +172,8 @@ class Sensor:
         noise = self._bank[dy:dy + self.height, dx:dx + self.width]
         s = params.noise_sigma / _BANK_SIGMA
         out = cv2.addWeighted(out, 1.0, noise, s, -_BANK_OFFSET * s)
-        return phone_processing(out, getattr(params, "sharpen", 0.0),
-                                getattr(params, "downscale", 1.0)), auto[::-1].round(4).tolist()
+        return (phone_processing(out, params.sharpen, params.downscale),
+                auto[::-1].round(4).tolist())
 
 
 def phone_processing(bgr: np.ndarray, sharpen: float = 0.0, downscale: float = 1.0) -> np.ndarray:
