@@ -93,6 +93,11 @@ class HoverCapture:
             mujoco.mj_forward(scene.model, data)
         return cls(image, K, T, float(exposure), hand_yaw, camera_from_tcp.copy())
 
+    def believed_camera(self, draw: ErrorDraw) -> np.ndarray:
+        """The hover camera's pose as the robot believes it (4 x 4): through the draw's
+        calibration and its arm error at the hover pose."""
+        return draw.believed_camera(self.T_world_cam, draw.arm_hover)
+
 
 @dataclass(frozen=True)
 class Localization:
@@ -114,7 +119,7 @@ def localize_belief(capture: HoverCapture, draw: ErrorDraw, rng: np.random.Gener
     detections = [_markers.detect_markers(add_noise(capture.image, draw.image_noise, rng))
                   for _ in range(captures)]
     K = draw.believed_intrinsics(capture.K)
-    T = draw.believed_camera(capture.T_world_cam, draw.arm_hover)
+    T = capture.believed_camera(draw)
     h, w = capture.image.shape[:2]
     fit = localize_detections(detections, K, T, expected_pose=config.BoardPose(),
                               image_size=(w, h))

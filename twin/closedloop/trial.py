@@ -245,7 +245,7 @@ class GraspRig:
                                       offset, rng, self.capture.hand_yaw,
                                       self.capture.camera_from_tcp,
                                       self.gripper if hand_eye_check else None)
-                R_hover = draw.believed_camera(self.capture.T_world_cam, draw.arm_hover)[:3, :3]
+                R_hover = self.capture.believed_camera(draw)[:3, :3]
                 world = recalibrated(world, look.calibration_optical, R_hover).with_piece(
                     self.name, look.xy)
                 offset = world.commanded_offset() + runner.arm_error

@@ -144,8 +144,7 @@ def _belief(runner, seed: int, belief: str, hand_eye_check: bool = False):
     if hand_eye_check:
         gripper = GripperModel(runner.scene)
         check, optical = hover_hand_eye(runner.scene, renderer, draw, look_rng, gripper)
-        R_hover = draw.believed_camera(capture.T_world_cam, draw.arm_hover)[:3, :3]
-        world = recalibrated(world, optical, R_hover)
+        world = recalibrated(world, optical, capture.believed_camera(draw)[:3, :3])
         offset = ", ".join(f"{v:.1f}" for v in check.to_dict()["offset_mm"])
         print(f"play: hand-eye check: {'found' if check.found else 'not found'}, "
               f"calibration off by ({offset}) mm", flush=True)
