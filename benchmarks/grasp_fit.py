@@ -14,7 +14,13 @@ beside the paper's with each column's binomial (Jeffreys 95 %) interval, and the
 fitted values go into ``twin/config.py`` by hand (they are printed); ``benchmarks/grasp.py``
 then checks them in physics.
 
-Run: ``python benchmarks/grasp_fit.py [--remeasure] [--workers 2]``.
+``--scale-study`` asks what the fit cannot answer: the same search (2 mm steps) with the king's
+capture map scaled by each of :data:`KING_SCALES` (a king the fingers take over that fraction of
+the twin's range) and the pawn's along board y, across the fingers, by each of
+:data:`PAWN_Y_SCALES`, writing ``benchmarks/results/grasp_fit_scale.json``: how many of the
+fourteen columns each pair can bring within the paper's spread (about 10 minutes).
+
+Run: ``python benchmarks/grasp_fit.py [--remeasure] [--workers 2] [--scale-study]``.
 """
 
 from __future__ import annotations
@@ -38,6 +44,9 @@ RESULTS = Path(__file__).resolve().parent / "results"
 MAPS = RESULTS / "grasp_capture_map.json"
 SAMPLES = RESULTS / "grasp_belief_samples.json"
 OUT = RESULTS / "grasp_fit.json"
+SCALE_OUT = RESULTS / "grasp_fit_scale.json"
+KING_SCALES = (0.4, 0.5, 0.6, 0.8, 1.0)
+PAWN_Y_SCALES = (0.6, 0.8, 1.0)
 BX_MM = np.arange(-16, 5, 1.0)
 BY_MM = np.arange(-24, 3, 1.0)
 SIGMA_MM = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0)
@@ -62,11 +71,64 @@ def load_or_measure_maps(remeasure: bool, workers: int) -> dict[str, CaptureMap]
     return maps
 
 
+def column_rows(table: dict) -> dict:
+    """Each piece's and column's prediction beside the paper's figure and spread."""
+    rows = {}
+    for piece in table:
+        rows[piece] = {}
+        for column in FIT_COLUMNS:
+            lo, hi = paper_interval(piece, column)
+            twin_value = table[piece][column]
+            rows[piece][column] = {"paper": config.PAPER_TABLE3[piece][column],
+                                   "twin_predicted": round(twin_value, 3),
+                                   "residual": round(
+                                       twin_value - config.PAPER_TABLE3[piece][column], 3),
+                                   "paper_interval_95": [round(lo, 3), round(hi, 3)],
+                                   "within": lo <= twin_value <= hi}
+    return rows
+
+
+def _scaled_search(args: tuple) -> dict:
+    maps, samples, king, pawn_y = args
+    maps = {"pawn": maps["pawn"].scaled(1.0, pawn_y), "king": maps["king"].scaled(king)}
+    found = grid_search(maps, samples, BX_MM[::2], BY_MM[::2], SIGMA_MM)
+    rows = column_rows(found["predicted"]["table"])
+    return {"king_scale": king, "pawn_y_scale": pawn_y, "bias_board_mm": [float(v) for v in found["bias_board_mm"]],
+            "sigma_mm": found["sigma_mm"], "loss": round(found["loss"], 3),
+            "within": sum(c["within"] for r in rows.values() for c in r.values()),
+            "outside": [f"{p} {c}" for p, r in rows.items() for c, v in r.items()
+                        if not v["within"]],
+            "columns": rows}
+
+
+def scale_study(maps: dict[str, CaptureMap], samples: dict, workers: int) -> int:
+    """Refit with the pieces' capture ranges scaled (see the module); write SCALE_OUT."""
+    import multiprocessing
+
+    start = time.perf_counter()
+    tasks = [(maps, samples, k, p) for p in PAWN_Y_SCALES for k in KING_SCALES]
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        points = pool.map(_scaled_search, tasks)
+    for point in points:
+        print(f"king range x{point['king_scale']}, pawn's across the fingers "
+              f"x{point['pawn_y_scale']}: {point['within']} of 14 within, "
+              f"b {point['bias_board_mm']} mm, sigma {point['sigma_mm']} mm, "
+              f"outside: {', '.join(point['outside']) or 'none'}", flush=True)
+    write_json_atomic(SCALE_OUT, {
+        "benchmark": "grasp_fit_scale", "machine": machine_info(),
+        "what": "the fit's search (2 mm steps) with the king's capture map scaled and the "
+                "pawn's scaled along board y: the ranges the paper's table would need",
+        "wall_s": round(time.perf_counter() - start, 1), "points": points})
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--remeasure", action="store_true")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--samples", type=int, default=300)
+    parser.add_argument("--scale-study", action="store_true",
+                        help="refit with the pieces' capture ranges scaled (see the docstring)")
     args = parser.parse_args(argv)
     maps = load_or_measure_maps(args.remeasure, args.workers)
     start = time.perf_counter()
@@ -81,22 +143,12 @@ def main(argv: list[str] | None = None) -> int:
             "error_model": ErrorModel().to_dict(),
             "mm": {k: (v * 1e3).round(4).tolist() for k, v in samples.items()}}, indent=None)
     sample_s = time.perf_counter() - start
+    if args.scale_study:
+        return scale_study(maps, samples, args.workers)
     start = time.perf_counter()
     found = grid_search(maps, samples, BX_MM, BY_MM, SIGMA_MM)
     search_s = time.perf_counter() - start
-    table = found["predicted"]["table"]
-    rows = {}
-    for piece in table:
-        rows[piece] = {}
-        for column in FIT_COLUMNS:
-            lo, hi = paper_interval(piece, column)
-            twin_value = table[piece][column]
-            rows[piece][column] = {"paper": config.PAPER_TABLE3[piece][column],
-                                   "twin_predicted": round(twin_value, 3),
-                                   "residual": round(
-                                       twin_value - config.PAPER_TABLE3[piece][column], 3),
-                                   "paper_interval_95": [round(lo, 3), round(hi, 3)],
-                                   "within": lo <= twin_value <= hi}
+    rows = column_rows(found["predicted"]["table"])
     bx, by = found["bias_board_mm"]
     result = {
         "benchmark": "grasp_fit", "machine": machine_info(),

@@ -8,12 +8,18 @@ and carry succeeds when the fingers come down ``(dx, dy)`` from the piece's axis
 it down at the target's true centre), a random yaw per trial; grid points are spread
 round-robin over the benchmark's squares. :class:`CaptureMap` interpolates the measured grid
 bilinearly and is zero outside it.
+
+Each grid point also records whether the piece was carried and set down upright (``carried``:
+correct, or failed only by landing off the target) and where it landed from the target's
+centre (``landing``). With the oracle belief that is the offset the grasp itself leaves (the
+fingers centre a piece only partly), which a trial with belief errors adds to its set-down error:
+:meth:`CaptureMap.placed_success` scores a set-down with it.
 """
 
 from __future__ import annotations
 
 import multiprocessing
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -29,10 +35,14 @@ class CaptureMap:
     piece: str
     axis: np.ndarray  # (n,) offsets along x and along y (m)
     success: np.ndarray  # (n, n) success, [iy, ix]
+    carried: np.ndarray | None = None  # (n, n) carried and set down upright, [iy, ix]
+    landing: np.ndarray | None = None  # (n, n, 2) board-frame landing offset (m); 0 if not carried
+    #: Range factors along board x and y (:meth:`scaled`); (1, 1) for the map as measured.
+    scale: tuple[float, float] = (1.0, 1.0)
 
-    def __call__(self, offsets: np.ndarray) -> np.ndarray:
-        """Return the interpolated success at (..., 2) offsets (m); zero outside the grid."""
-        o = np.asarray(offsets, dtype=float)
+    def _interpolate(self, field: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+        """Bilinear interpolation of a (n, n, ...) field at (..., 2) offsets; zero outside."""
+        o = np.asarray(offsets, dtype=float) / np.asarray(self.scale)
         step = self.axis[1] - self.axis[0]
         fx = (o[..., 0] - self.axis[0]) / step
         fy = (o[..., 1] - self.axis[0]) / step
@@ -41,21 +51,55 @@ class CaptureMap:
         fx, fy = np.clip(fx, 0, n - 1 - 1e-9), np.clip(fy, 0, n - 1 - 1e-9)
         ix, iy = fx.astype(int), fy.astype(int)
         tx, ty = fx - ix, fy - iy
-        s = self.success
-        value = (s[iy, ix] * (1 - tx) * (1 - ty) + s[iy, ix + 1] * tx * (1 - ty)
-                 + s[iy + 1, ix] * (1 - tx) * ty + s[iy + 1, ix + 1] * tx * ty)
+        trailing = (..., *(None,) * (field.ndim - 2))  # broadcast over the field's own axes
+        tx, ty, inside = tx[trailing], ty[trailing], inside[trailing]
+        f = field
+        value = (f[iy, ix] * (1 - tx) * (1 - ty) + f[iy, ix + 1] * tx * (1 - ty)
+                 + f[iy + 1, ix] * (1 - tx) * ty + f[iy + 1, ix + 1] * tx * ty)
         return np.where(inside, value, 0.0)
 
+    def __call__(self, offsets: np.ndarray) -> np.ndarray:
+        """Return the interpolated success at (..., 2) offsets (m); zero outside the grid."""
+        return self._interpolate(self.success, offsets)
+
+    def placed_success(self, offsets: np.ndarray, set_down_error: np.ndarray,
+                       tolerance: float) -> np.ndarray:
+        """Return the chance of a correct trial when the fingers come down ``offsets`` from the
+        piece and the set-down is aimed ``set_down_error`` from the target's centre (both
+        (..., 2), m): carried, and landing within ``tolerance`` per axis of the centre once the
+        grasp's own landing offset is added. Maps without landings fall back to the success at
+        the offset times the aim's own check."""
+        aim = np.asarray(set_down_error, dtype=float)
+        if self.carried is None or self.landing is None:
+            return self(offsets) * np.all(np.abs(aim) <= tolerance, axis=-1)
+        landed = aim + self._interpolate(self.landing, offsets) * np.asarray(self.scale)
+        return self._interpolate(self.carried, offsets) * np.all(np.abs(landed) <= tolerance,
+                                                                 axis=-1)
+
+    def scaled(self, x: float, y: float | None = None) -> "CaptureMap":
+        """Return the map of a grasp whose range is ``x`` times this one's along board x and
+        ``y`` (default ``x``) along y, landings scaled alike: for the fit's question "what range
+        would the paper's table need"."""
+        y = x if y is None else y
+        return replace(self, scale=(self.scale[0] * x, self.scale[1] * y))
+
     def to_dict(self) -> dict:
-        return {"piece": self.piece, "axis_mm": (self.axis * 1e3).round(3).tolist(),
+        data = {"piece": self.piece, "axis_mm": (self.axis * 1e3).round(3).tolist(),
                 "success": self.success.tolist()}
+        if self.carried is not None and self.landing is not None:
+            data["carried"] = self.carried.tolist()
+            data["landing_mm"] = (self.landing * 1e3).round(3).tolist()
+        return data
 
     @classmethod
     def from_dict(cls, data: dict) -> "CaptureMap":
-        return cls(data["piece"], np.asarray(data["axis_mm"]) * 1e-3, np.asarray(data["success"]))
+        carried = np.asarray(data["carried"]) if "carried" in data else None
+        landing = np.asarray(data["landing_mm"]) * 1e-3 if "landing_mm" in data else None
+        return cls(data["piece"], np.asarray(data["axis_mm"]) * 1e-3, np.asarray(data["success"]),
+                   carried, landing)
 
 
-def _measure_square(args: tuple) -> list[tuple[int, int, bool, str]]:
+def _measure_square(args: tuple) -> list[tuple[int, int, bool, str, tuple | None]]:
     piece, square, points, seed, speed = args
     from twin.closedloop.trial import GraspRig
 
@@ -65,7 +109,7 @@ def _measure_square(args: tuple) -> list[tuple[int, int, bool, str]]:
         for index, (iy, ix, offset) in enumerate(points):
             result = rig.run(index, seed, ErrorModel.zero(), belief="truth",
                              piece_offset=-np.asarray(offset))
-            out.append((iy, ix, result.correct, result.failure))
+            out.append((iy, ix, result.correct, result.failure, result.final_error))
     finally:
         rig.close()
     return out
@@ -86,11 +130,15 @@ def measure_capture_map(piece: str, half_width: float = 0.024, step: float = 0.0
             results = pool.map(_measure_square, tasks)
     else:
         results = [_measure_square(t) for t in tasks]
-    success = np.zeros((len(axis), len(axis)))
+    n = len(axis)
+    success, carried, landing = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n, 2))
     failures: dict[str, int] = {}
     for rows in results:
-        for iy, ix, ok, failure in rows:
+        for iy, ix, ok, failure, final in rows:
             success[iy, ix] = float(ok)
+            if ok or failure == "misplaced":
+                carried[iy, ix] = 1.0
+                landing[iy, ix] = final
             if failure:
                 failures[failure] = failures.get(failure, 0) + 1
-    return CaptureMap(piece, axis, success), failures
+    return CaptureMap(piece, axis, success, carried, landing), failures

@@ -14,10 +14,12 @@ The search predicts each condition's success without running physics per candida
    part adds ``(bx, by) + sigma * z`` exactly (z standard normal in the plane).
 2. **Capture maps** (:mod:`twin.closedloop.capture_map`): success against the TCP's offset from
    the piece, measured in physics.
-3. A condition's trial success ``p`` is the mean, over the samples, of the map at the grasp
-   offset ``belief + compensation - shift`` times whether the set-down lands within
-   :data:`~twin.core.motion_config.PLACE_TOLERANCE` of the target (per axis: the belief error at
-   the target, about the one at the source, plus the compensation); the condition succeeds
+3. A condition's trial success ``p`` is the mean, over the samples, of whether the piece is
+   carried from the grasp offset ``belief + compensation - shift`` and lands within
+   :data:`~twin.core.motion_config.PLACE_TOLERANCE` of the target per axis: the set-down's aim
+   (the belief error at the target, about the one at the source, plus the compensation) plus
+   the offset that grasp leaves the piece in the fingers, both from the map
+   (:meth:`~twin.closedloop.capture_map.CaptureMap.placed_success`); the condition succeeds
    (accurate or remedied) with ``P(Binomial(10, p) >= 8)``; each Table 3 column
    is the mean of its conditions.
 4. The loss is the binomial negative log-likelihood of the paper's count in each column
@@ -97,8 +99,8 @@ def predict_table(maps: dict[str, CaptureMap], samples: dict[str, np.ndarray],
         groups: dict[str, list[float]] = {c: [] for c in FIT_COLUMNS}
         for cond in conds:
             error = samples[cond.square] + offset
-            placed = np.all(np.abs(error) <= motion_config.PLACE_TOLERANCE, axis=1)
-            p = float((cmap(error - cond.offset()) * placed).mean())
+            p = float(cmap.placed_success(error - cond.offset(), error,
+                                          motion_config.PLACE_TOLERANCE).mean())
             q = float(binom.sf(needed - 1, trials, p))
             per_condition[cond.key] = p
             if cond.direction == "-":
