@@ -93,7 +93,8 @@ def _scaled_search(args: tuple) -> dict:
     maps = {"pawn": maps["pawn"].scaled(1.0, pawn_y), "king": maps["king"].scaled(king)}
     found = grid_search(maps, samples, BX_MM[::2], BY_MM[::2], SIGMA_MM)
     rows = column_rows(found["predicted"]["table"])
-    return {"king_scale": king, "pawn_y_scale": pawn_y, "bias_board_mm": [float(v) for v in found["bias_board_mm"]],
+    return {"king_scale": king, "pawn_y_scale": pawn_y,
+            "bias_board_mm": [float(v) for v in found["bias_board_mm"]],
             "sigma_mm": found["sigma_mm"], "loss": round(found["loss"], 3),
             "within": sum(c["within"] for r in rows.values() for c in r.values()),
             "outside": [f"{p} {c}" for p, r in rows.items() for c, v in r.items()

@@ -50,6 +50,7 @@ def test_a_scaled_map_takes_the_piece_over_a_scaled_range() -> None:
     # the landing shrinks with the range: 1 mm at the edge of the halved range, not 2 mm
     assert half.placed_success(np.array([0.0015, 0.0]), np.array([0.0085, 0.0]), 0.01) == 1.0
     assert cmap.placed_success(np.array([0.003, 0.0]), np.array([0.0085, 0.0]), 0.01) == 0.0
+    assert CaptureMap.from_dict(half.to_dict())(np.array([0.0015, 0.0])) == pytest.approx(1.0)
     narrow_y = cmap.scaled(1.0, 0.5)
     assert narrow_y(np.array([0.003, 0.0])) == pytest.approx(1.0)
     assert narrow_y(np.array([0.0, 0.0015])) == pytest.approx(0.0, abs=1e-6)

@@ -89,6 +89,8 @@ class CaptureMap:
         if self.carried is not None and self.landing is not None:
             data["carried"] = self.carried.tolist()
             data["landing_mm"] = (self.landing * 1e3).round(3).tolist()
+        if self.scale != (1.0, 1.0):
+            data["scale"] = list(self.scale)
         return data
 
     @classmethod
@@ -96,7 +98,7 @@ class CaptureMap:
         carried = np.asarray(data["carried"]) if "carried" in data else None
         landing = np.asarray(data["landing_mm"]) * 1e-3 if "landing_mm" in data else None
         return cls(data["piece"], np.asarray(data["axis_mm"]) * 1e-3, np.asarray(data["success"]),
-                   carried, landing)
+                   carried, landing, tuple(data.get("scale", (1.0, 1.0))))
 
 
 def _measure_square(args: tuple) -> list[tuple[int, int, bool, str, tuple | None]]:
