@@ -60,3 +60,27 @@ def test_a_calibration_error_is_measured_and_the_grasp_recovers(pawn_rig) -> Non
     unchecked = rig.run(0, 5, model, recentre=True, hand_eye_check=False)
     assert np.hypot(*unchecked.grasp_offset) > 0.012
     assert np.hypot(*checked.belief_error) > 0.012  # before the check: the localized board
+
+
+def test_the_gripper_is_sampled_once_per_process(monkeypatch) -> None:
+    from twin.closedloop import finger_check
+    from twin.scenes.builder import SceneConfig, build_scene
+
+    calls = []
+    sample = trimesh.sample.sample_surface_even
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return sample(*args, **kwargs)
+
+    monkeypatch.setattr(trimesh.sample, "sample_surface_even", counted)
+    monkeypatch.setattr(finger_check, "_SAMPLES", {})
+    first = finger_check.GripperModel(build_scene(SceneConfig()))
+    sampled = len(calls)
+    assert sampled > 0
+    # another scene (other pieces, so other body ids before the robot's) samples nothing new
+    second = finger_check.GripperModel(build_scene(SceneConfig(fen="8/8/8/8/8/8/8/4K2k w - - 0 1")))
+    assert len(calls) == sampled
+    assert len(first._surfaces) == len(second._surfaces)
+    for a, b in zip(first._surfaces, second._surfaces):
+        assert np.array_equal(a.points, b.points) and np.array_equal(a.normals, b.normals)

@@ -30,6 +30,7 @@ limit it here.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import mujoco
@@ -84,6 +85,25 @@ class HandEyeCheck:
                 "points": self.points, "rms_mm": round(self.rms * 1e3, 3)}
 
 
+#: Surface samples by mesh content, count and seed: every scene of a process has the same
+#: gripper, sampled once (trimesh's even sampling of the hand and fingers takes some 1.5 s, which
+#: the grasp benchmark paid for each of its 72 conditions).
+_SAMPLES: dict[tuple[str, int, int], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _even_samples(mesh: trimesh.Trimesh, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``trimesh.sample.sample_surface_even(mesh, count, seed=seed)``, remembered."""
+    digest = hashlib.sha1(np.ascontiguousarray(mesh.vertices).tobytes()
+                          + np.ascontiguousarray(mesh.faces).tobytes()).hexdigest()
+    key = (digest, count, seed)
+    if key not in _SAMPLES:
+        points, faces = trimesh.sample.sample_surface_even(mesh, count, seed=seed)
+        points.setflags(write=False)
+        faces.setflags(write=False)
+        _SAMPLES[key] = (points, faces)
+    return _SAMPLES[key]
+
+
 @dataclass(frozen=True)
 class _Surface:
     body: int
@@ -106,7 +126,9 @@ class GripperModel:
                 if mesh is None:
                     continue
                 count = max(int(mesh.area / spacing ** 2), 50)
-                points, faces = trimesh.sample.sample_surface_even(mesh, count, seed=int(g))
+                # seeded by the geom's place among the gripper's, not its index in the scene
+                # (the pieces come first): the robot's CAD is the same whatever stands on the board
+                points, faces = _even_samples(mesh, count, len(self._surfaces))
                 R = quat_matrix(model.geom_quat[g])
                 pos = model.geom_pos[g]
                 self._surfaces.append(_Surface(
