@@ -31,11 +31,9 @@ Run:
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import os
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -165,38 +163,28 @@ def evaluate(args) -> dict:
     """Recognize the test split with each decoder; return the figures."""
     import chess
 
-    from twin.datagen.reader import SyntheticDataset
     from twin.perception.decode import DECODERS
-    from twin.perception.recognize import Recognizer, find_checkpoint
+    from twin.perception.recognize import find_checkpoint
+    from twin.train.board_eval import read_boards
 
-    base = Recognizer(args.models, device=args.device)
-    recognizers = {}
-    for name in DECODERS:  # one pair of classifiers, read with each decoder
-        recognizers[name] = copy.copy(base)
-        recognizers[name].decode = name
     scores = {name: _Score() for name in DECODERS}
     hidden_total, hidden_by_file = 0, [0] * 8
-    with SyntheticDataset(args.data, split="test") as ds:
-        n = len(ds) if args.max_test is None else min(len(ds), args.max_test)
-        for i in range(n):
-            sample = ds[i]
-            image, geometry = sample.image(), sample.geometry()
-            truth = chess.Board(sample.fen)
-            visibility = np.asarray(sample.row["visibility"], float)
-            hidden = np.array([truth.piece_at(sq) is not None and not visibility[sq] >= VISIBLE_MIN
-                               for sq in chess.SQUARES])
-            hidden_total += int(hidden.sum())
-            for sq in np.flatnonzero(hidden):
-                hidden_by_file[chess.square_file(int(sq))] += 1
-            for name, rec in recognizers.items():
-                t0, c0 = time.perf_counter(), time.process_time()
-                reading = rec.read(image, geometry, turn=sample.white_to_move)
-                scores[name].add(truth, reading, hidden, time.perf_counter() - t0,
-                                 time.process_time() - c0)
-            if (i + 1) % 50 == 0:
-                print(f"  {i + 1}/{n} boards: " + "; ".join(
-                    f"{name} {s.correct / s.squares:.4%} squares, {s.clean / s.boards:.2%} boards"
-                    for name, s in scores.items()), flush=True)
+    n = 0
+    for i, n, sample, truth, readings in read_boards(args.models, args.data, split="test",
+                                                     max_boards=args.max_test,
+                                                     decoders=DECODERS, device=args.device):
+        visibility = np.asarray(sample.row["visibility"], float)
+        hidden = np.array([truth.piece_at(sq) is not None and not visibility[sq] >= VISIBLE_MIN
+                           for sq in chess.SQUARES])
+        hidden_total += int(hidden.sum())
+        for sq in np.flatnonzero(hidden):
+            hidden_by_file[chess.square_file(int(sq))] += 1
+        for name, (reading, seconds, cpu_seconds) in readings.items():
+            scores[name].add(truth, reading, hidden, seconds, cpu_seconds)
+        if (i + 1) % 50 == 0:
+            print(f"  {i + 1}/{n} boards: " + "; ".join(
+                f"{name} {s.correct / s.squares:.4%} squares, {s.clean / s.boards:.2%} boards"
+                for name, s in scores.items()), flush=True)
     return {
         "test_boards": n, "test_squares": 64 * n,
         "decoders": {name: s.figures() for name, s in scores.items()},
