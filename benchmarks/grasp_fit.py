@@ -18,7 +18,7 @@ then checks them in physics.
 capture map scaled by each of :data:`KING_SCALES` (a king the fingers take over that fraction of
 the twin's range) and the pawn's along board y, across the fingers, by each of
 :data:`PAWN_Y_SCALES`, writing ``benchmarks/results/grasp_fit_scale.json``: how many of the
-fourteen columns each pair can bring within the paper's spread (about 10 minutes).
+fourteen columns each pair can bring within the paper's spread (13 minutes on two cores).
 
 Run: ``python benchmarks/grasp_fit.py [--remeasure] [--workers 2] [--scale-study]``.
 """
