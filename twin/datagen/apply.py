@@ -10,7 +10,7 @@ depend on the ones rendered before it in the same process.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import chess
 import mujoco
@@ -44,10 +44,13 @@ class Staged:
     Attributes:
         placements: The pieces on the board (pool body names, squares, poses).
         arm_qpos: The 7 arm joint angles first set (the hand camera's pose follows from them).
+        beside: The captured pieces standing on the table beside the board (pool body names,
+            no square).
     """
 
     placements: list[Placement]
     arm_qpos: np.ndarray
+    beside: list[Placement] = field(default_factory=list)
 
 
 class Stage:
@@ -132,11 +135,14 @@ class Stage:
         offsets = {chess.parse_square(sq): tuple(v) for sq, v in params.offsets.items()}
         yaws = {chess.parse_square(sq): v for sq, v in params.yaws.items()}
         placements = placement_mod.place_pieces(board, pose, offsets=offsets, yaws=yaws)
-        posed = pose_pool(self.scene, board, placements, pose)
+        beside = [Placement(f"captured_{c.symbol}{i}", chess.Piece.from_symbol(c.symbol), None,
+                            (c.pos[0], c.pos[1]), c.yaw) for i, c in enumerate(params.captured)]
+        posed = pose_pool(self.scene, board, placements + beside, pose)
         self.apply_lights(params)
         self.apply_materials(params)
         self.apply_distractors(params)
-        return Staged(posed, self.move_camera(params))
+        return Staged([p for p in posed if p.square is not None], self.move_camera(params),
+                      [p for p in posed if p.square is None])
 
     def move_camera(self, params: SampleParams) -> np.ndarray:
         """Move the arm for the parameters' camera request, run ``mj_forward``; return the arm.

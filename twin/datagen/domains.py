@@ -10,13 +10,14 @@
   markers, dark wood without either, grey with markers) and glossier boards; club plastic in
   cream and glossy black and ebonised wood beside the robot's sets; home and office light
   (2,500-7,000 K, dimmer and brighter); a phone's processing (sharpening, downscaling to 0.35-1,
-  JPEG 35-95, stronger white-balance and exposure errors).
+  JPEG 35-95, stronger white-balance and exposure errors); in 60 % of the images the
+  position's captured pieces stand beside the board (:mod:`twin.datagen.captured`).
 
 Every range of a preset is recorded in the data set's manifest (its config's ``ranges``) and in
 each image's parameters (``params``: ``domain``, the camera's ``photo`` pose, the board's
-``look``, the sensor's ``sharpen`` and ``downscale``). What the wide domain does not yet vary:
-the square size (the geometry is the robot's 50 mm), folds in a vinyl board, pieces of other
-proportions, captured pieces standing beside the board.
+``look``, the sensor's ``sharpen`` and ``downscale``, the ``captured`` pieces and where they
+stand). What the wide domain does not yet vary: the square size (the geometry is the robot's
+50 mm), folds in a vinyl board, pieces of other proportions.
 """
 
 from __future__ import annotations
@@ -45,5 +46,5 @@ def domain_ranges(name: str) -> Ranges:
             board_specular=(0.05, 0.6), board_shininess=(0.1, 0.9), wide_piece_sets=True,
             kelvin=(2500.0, 7000.0), key_intensity=(0.30, 0.95), ambient=(0.05, 0.32),
             exposure_stops=(-0.8, 0.6), white_balance=0.10, sharpen=(0.0, 1.2),
-            downscale=(0.35, 1.0), jpeg_quality=(35, 95))
+            downscale=(0.35, 1.0), jpeg_quality=(35, 95), captured_share=0.6)
     raise UnknownDomainError(f"unknown domain {name!r}: choose one of {', '.join(DOMAINS)}")

@@ -2,7 +2,9 @@
 
 :func:`draw_params` draws, in a fixed order, everything that varies from image to image:
 the board pose, each piece's offset and turn, the lights, the materials of the board, pieces,
-table and wall, the distractor objects, the camera request and the sensor effects. The ranges
+table and wall, the distractor objects, the camera request, the sensor effects and (where the
+ranges ask for them, drawn last so that the other draws stay as they were) the captured pieces
+standing beside the board (:mod:`twin.datagen.captured`). The ranges
 (:class:`Ranges`) default to a real table in a lab; the parameters are recorded in each image's
 labels (:func:`params_to_json`).
 """
@@ -11,12 +13,13 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import chess
 import numpy as np
 
 from twin import config
+from twin.datagen.captured import CapturedParams, draw_captured
 from twin.datagen.photo_camera import photo_pose
 from twin.scenes.sensor import NOISE_MARGIN
 
@@ -87,6 +90,8 @@ class Ranges:
         sharpen: Range of a phone's sharpening (unsharp-mask amount; 0: none).
         downscale: Range of a phone's downscaling (the image shrunk by it and brought back to
             its size; 1: none).
+        captured_share: Share of images in which the position's captured pieces stand beside
+            the board (:mod:`twin.datagen.captured`; 0: none ever).
     """
 
     board_shift: float = 0.02
@@ -126,6 +131,7 @@ class Ranges:
     wide_piece_sets: bool = False
     sharpen: tuple[float, float] = (0.0, 0.0)
     downscale: tuple[float, float] = (1.0, 1.0)
+    captured_share: float = 0.0
 
 
 @dataclass
@@ -220,6 +226,7 @@ class SampleParams:
         camera_draws: How many camera requests were drawn until the board was in view.
         sensor: Sensor effects.
         domain: The ranges' preset (:mod:`twin.datagen.domains`).
+        captured: The captured pieces standing beside the board (none in most presets).
     """
 
     board_pose: list[float]
@@ -233,6 +240,7 @@ class SampleParams:
     sensor: SensorParams
     camera_draws: int = 1
     domain: str = "robot"
+    captured: list[CapturedParams] = field(default_factory=list)
 
     def pose(self) -> config.BoardPose:
         """Return the board pose as a :class:`twin.config.BoardPose`."""
@@ -442,8 +450,9 @@ def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = R
     distractors = _draw_distractors(rng, ranges)
     camera = draw_camera(rng, ranges, centre, aspect)
     sensor = _draw_sensor(rng, ranges)
+    captured = draw_captured(rng, board, board_pose, ranges.captured_share)
     return SampleParams(board_pose, offsets, yaws, lights, ambient, materials, distractors,
-                        camera, sensor, domain=ranges.domain)
+                        camera, sensor, domain=ranges.domain, captured=captured)
 
 
 def params_to_json(params: SampleParams) -> str:

@@ -46,8 +46,8 @@ class Sample:
         fen: The position (full FEN; the side to move is its second field).
         split: ``"train"``, ``"val"`` or ``"test"``.
         image: The encoded image (JPEG or PNG bytes).
-        labels: PNG of the label map: square + 1 on a piece's pixels, 255 on the robot and
-            distractors, 0 elsewhere.
+        labels: PNG of the label map: square + 1 on a piece's pixels, 255 on the robot,
+            distractors and captured pieces beside the board, 0 elsewhere.
         depth: 16-bit PNG of the depth in mm, or None.
         corners_px: (4, 2) playing-area corners a1, h1, h8, a8.
         grid_px: (9, 9, 2) grid points (:func:`twin.board_geometry.grid_points_board`).
@@ -132,12 +132,15 @@ class SampleMaker:
         self._piece_geoms = {b: model.geom(f"{b}_visual").id for b in self._bodies}
         self._board_geom = model.geom("board").id
 
-    def geom_labels(self, placements: list) -> np.ndarray:
+    def geom_labels(self, placements: list, beside: list = ()) -> np.ndarray:
         """Label of each model geom for an image: square + 1 on the placed pieces' visual geoms,
-        :data:`OCCLUDER` on the robot and the distractors, 0 elsewhere."""
+        :data:`OCCLUDER` on the robot, the distractors and the pieces standing ``beside`` the
+        board, 0 elsewhere."""
         labels = self._base_labels.copy()
         for place in placements:
             labels[self._piece_geoms[piece_body_name(place.name)]] = place.square + 1
+        for place in beside:
+            labels[self._piece_geoms[piece_body_name(place.name)]] = OCCLUDER
         return labels
 
     def under_pieces(self) -> list[int]:
@@ -201,12 +204,14 @@ class SampleMaker:
         rng = np.random.default_rng(seed)
         board = chess.Board(fen)
         params = draw_params(rng, board, self.cfg.ranges, self.aspect)
-        placements = self.stage.apply(params, board).placements
+        staged = self.stage.apply(params, board)
+        placements = staged.placements
         pose = params.pose()
         K, T, geometry = self._place_camera(rng, params, pose)
         self.renderer.update(self.scene.data, render.camera_name(self.scene, self._view(params)))
         bgr, depth = self.renderer.bgr(depth=self.cfg.depth)
-        labels = self.renderer.labels(self.geom_labels(placements), self.under_pieces())
+        labels = self.renderer.labels(self.geom_labels(placements, staged.beside),
+                                      self.under_pieces())
         vis = self.visibility.estimate(labels, placements, self.scene.data, K, T)
         bgr, params.sensor.auto_gains = self.sensor.apply(bgr, params.sensor)
         pieces, offsets, yaws = self._square_arrays(board, params)

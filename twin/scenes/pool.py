@@ -33,10 +33,13 @@ def pose_pool(scene: TwinScene, position: chess.Board | str,
         position: The position (a board, a FEN or ``"startpos"``).
         placements: Where its pieces stand, from :func:`twin.scenes.placement.place_pieces`
             (with the caller's offsets and yaws); default: every piece on its square centre.
+            Placements without a square stand on the table top (e.g. captured pieces beside
+            the board).
         pose: The board pose the placements were computed for (default: the scene's).
 
     Returns:
-        The pieces on the board, named after their pool bodies (``"pool_N1"``), with squares.
+        The pieces posed, named after their pool bodies (``"pool_N1"``), with their squares
+        (None for those on the table), in the order of ``placements``.
 
     Raises:
         InvalidFenError: For a FEN python-chess rejects, or a position with more pieces of a
@@ -63,7 +66,8 @@ def pose_pool(scene: TwinScene, position: chess.Board | str,
                 f"{chess.piece_name(place.piece.piece_type)}s; the piece pool holds "
                 f"{POOL_COUNTS[place.piece.piece_type]}")
         body = spares.pop(0)
-        _set_pool_piece(model, data, body.name, (*place.xy, pose.z), place.yaw, PIECE_GROUP)
+        z = pose.z if place.square is not None else 0.0  # no square: on the table beside it
+        _set_pool_piece(model, data, body.name, (*place.xy, z), place.yaw, PIECE_GROUP)
         posed.append(Placement(body.name, place.piece, place.square, place.xy, place.yaw,
                                place.offset))
     for spares in free.values():
