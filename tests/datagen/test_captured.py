@@ -64,7 +64,8 @@ def test_rows_stand_off_the_board_apart_and_clear_of_the_capture_box():
                 np.all(np.asarray(c.pos) - radius < box_hi)
             assert not inside_box
             for other in drawn[i + 1:]:
-                r2 = config.PIECE_DIMENSIONS[chess.Piece.from_symbol(other.symbol).piece_type][1] / 2
+                kind = chess.Piece.from_symbol(other.symbol).piece_type
+                r2 = config.PIECE_DIMENSIONS[kind][1] / 2
                 assert math.dist(c.pos, other.pos) >= radius + r2, "pieces do not overlap"
             seen_sides.add(c.side)
     assert seen_sides == set(SIDES)

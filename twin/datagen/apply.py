@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from twin.datagen import props
+from twin.datagen.piece_shapes import PieceShapes
 from twin.kinematics.camera_rig import CameraRig
 from twin.core.transforms import quat_z
 from twin.datagen.randomize import DISTRACTOR_KINDS, SampleParams
@@ -46,11 +47,14 @@ class Staged:
         arm_qpos: The 7 arm joint angles first set (the hand camera's pose follows from them).
         beside: The captured pieces standing on the table beside the board (pool body names,
             no square).
+        meshes: Ids of the piece meshes whose shape changed (:mod:`twin.datagen.piece_shapes`):
+            a renderer must upload them again.
     """
 
     placements: list[Placement]
     arm_qpos: np.ndarray
     beside: list[Placement] = field(default_factory=list)
+    meshes: list[int] = field(default_factory=list)
 
 
 class Stage:
@@ -67,6 +71,7 @@ class Stage:
                              panda_path=scene.config.panda_path)
         self._board = m.body("board").id
         self.lights = SceneLights(scene)
+        self.shapes = PieceShapes(m)
         self._mats = {name: m.mat(name).id for name in ("board", "piece_white", "piece_black")}
         self._table = m.geom("table").id
         self._board_geom = m.geom("board").id
@@ -138,11 +143,12 @@ class Stage:
         beside = [Placement(f"captured_{c.symbol}{i}", chess.Piece.from_symbol(c.symbol), None,
                             (c.pos[0], c.pos[1]), c.yaw) for i, c in enumerate(params.captured)]
         posed = pose_pool(self.scene, board, placements + beside, pose)
+        meshes = self.shapes.apply(params.piece_scale)
         self.apply_lights(params)
         self.apply_materials(params)
         self.apply_distractors(params)
         return Staged([p for p in posed if p.square is not None], self.move_camera(params),
-                      [p for p in posed if p.square is None])
+                      [p for p in posed if p.square is None], meshes)
 
     def move_camera(self, params: SampleParams) -> np.ndarray:
         """Move the arm for the parameters' camera request, run ``mj_forward``; return the arm.

@@ -80,6 +80,13 @@ class FrameRenderer:
         self._depth = np.empty((h, w), np.float32)
         self._culler: Culler | None = None
 
+    def upload_meshes(self, meshes: list[int]) -> None:
+        """Upload meshes whose vertices changed since the context was made."""
+        if meshes:
+            self._gl.make_current()
+        for mesh in meshes:
+            mujoco.mjr_uploadMesh(self.model, self._con, mesh)
+
     def update(self, data: mujoco.MjData, camera: str) -> None:
         """Take the scene from ``data`` as seen by a named camera (once per image)."""
         self._cam.fixedcamid = self.model.camera(camera).id

@@ -3,8 +3,9 @@
 :func:`draw_params` draws, in a fixed order, everything that varies from image to image:
 the board pose, each piece's offset and turn, the lights, the materials of the board, pieces,
 table and wall, the distractor objects, the camera request, the sensor effects and (where the
-ranges ask for them, drawn last so that the other draws stay as they were) the captured pieces
-standing beside the board (:mod:`twin.datagen.captured`). The ranges
+ranges ask for them, drawn last so that the other draws stay as they were) the piece set's
+proportions (:mod:`twin.datagen.piece_shapes`) and the captured pieces standing beside the
+board (:mod:`twin.datagen.captured`). The ranges
 (:class:`Ranges`) default to a real table in a lab; the parameters are recorded in each image's
 labels (:func:`params_to_json`).
 """
@@ -21,6 +22,7 @@ import numpy as np
 from twin import config
 from twin.datagen.captured import CapturedParams, draw_captured
 from twin.datagen.photo_camera import photo_pose
+from twin.datagen.piece_shapes import draw_proportions
 from twin.scenes.sensor import NOISE_MARGIN
 
 #: Distractor slots in the scene: one primitive kind each (see :mod:`twin.datagen.props`).
@@ -92,6 +94,8 @@ class Ranges:
             its size; 1: none).
         captured_share: Share of images in which the position's captured pieces stand beside
             the board (:mod:`twin.datagen.captured`; 0: none ever).
+        piece_width_scale, piece_height_scale: Ranges of a piece set's width and height as a
+            share of the robot's set (:mod:`twin.datagen.piece_shapes`; (1, 1): its own).
     """
 
     board_shift: float = 0.02
@@ -132,6 +136,8 @@ class Ranges:
     sharpen: tuple[float, float] = (0.0, 0.0)
     downscale: tuple[float, float] = (1.0, 1.0)
     captured_share: float = 0.0
+    piece_width_scale: tuple[float, float] = (1.0, 1.0)
+    piece_height_scale: tuple[float, float] = (1.0, 1.0)
 
 
 @dataclass
@@ -227,6 +233,8 @@ class SampleParams:
         sensor: Sensor effects.
         domain: The ranges' preset (:mod:`twin.datagen.domains`).
         captured: The captured pieces standing beside the board (none in most presets).
+        piece_scale: Piece name -> [width, height] scale of the set's shapes (empty: the
+            robot's set as built).
     """
 
     board_pose: list[float]
@@ -241,6 +249,7 @@ class SampleParams:
     camera_draws: int = 1
     domain: str = "robot"
     captured: list[CapturedParams] = field(default_factory=list)
+    piece_scale: dict[str, list[float]] = field(default_factory=dict)
 
     def pose(self) -> config.BoardPose:
         """Return the board pose as a :class:`twin.config.BoardPose`."""
@@ -450,9 +459,12 @@ def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = R
     distractors = _draw_distractors(rng, ranges)
     camera = draw_camera(rng, ranges, centre, aspect)
     sensor = _draw_sensor(rng, ranges)
-    captured = draw_captured(rng, board, board_pose, ranges.captured_share)
+    scale = draw_proportions(rng, ranges.piece_width_scale, ranges.piece_height_scale)
+    widest = max((w for w, _ in scale.values()), default=1.0)
+    captured = draw_captured(rng, board, board_pose, ranges.captured_share, widest)
     return SampleParams(board_pose, offsets, yaws, lights, ambient, materials, distractors,
-                        camera, sensor, domain=ranges.domain, captured=captured)
+                        camera, sensor, domain=ranges.domain, captured=captured,
+                        piece_scale=scale)
 
 
 def params_to_json(params: SampleParams) -> str:

@@ -205,6 +205,8 @@ class SampleMaker:
         board = chess.Board(fen)
         params = draw_params(rng, board, self.cfg.ranges, self.aspect)
         staged = self.stage.apply(params, board)
+        self.renderer.upload_meshes(staged.meshes)
+        self.visibility.stretch(params.piece_scale)
         placements = staged.placements
         pose = params.pose()
         K, T, geometry = self._place_camera(rng, params, pose)

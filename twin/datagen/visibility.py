@@ -111,14 +111,29 @@ class VisibilityEstimator:
     """
 
     def __init__(self, model: mujoco.MjModel, body_names: list[str]):
-        cache: dict[int, np.ndarray] = {}
+        self._base: dict[str, np.ndarray] = {}  # mesh name -> its compiled shape's prisms
+        self._mesh_of: dict[str, str] = {}
         self._prisms: dict[str, np.ndarray] = {}
         for body in body_names:
             geom = model.geom(f"{body}_visual").id
-            mesh = int(model.geom_dataid[geom])
-            if mesh not in cache:
-                cache[mesh] = slab_prisms(*_mesh_in_body(model, geom))
-            self._prisms[body] = cache[mesh]
+            mesh = model.mesh(int(model.geom_dataid[geom])).name
+            if mesh not in self._base:
+                self._base[mesh] = slab_prisms(*_mesh_in_body(model, geom))
+            self._mesh_of[body] = mesh
+            self._prisms[body] = self._base[mesh]
+        self._scale: dict[str, list[float]] = {}
+
+    def stretch(self, proportions: dict[str, list[float]]) -> None:
+        """Stretch the prisms as :class:`twin.datagen.piece_shapes.PieceShapes` stretches the
+        meshes (mesh name -> [width, height] about the base; missing: as compiled)."""
+        if proportions == self._scale:
+            return
+        scaled = {}
+        for mesh, prisms in self._base.items():
+            w, h = proportions.get(mesh, (1.0, 1.0))
+            scaled[mesh] = prisms * np.array([w, w, h]) if (w, h) != (1.0, 1.0) else prisms
+        self._prisms = {body: scaled[mesh] for body, mesh in self._mesh_of.items()}
+        self._scale = dict(proportions)
 
     def estimate(self, labels: np.ndarray, placements: list[Placement], data: mujoco.MjData,
                  K: np.ndarray, T_world_cam: np.ndarray) -> Visibility:
