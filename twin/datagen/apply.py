@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from twin.datagen import props
+from twin.datagen.folds import CREASES, crease_name
 from twin.datagen.piece_shapes import PieceShapes
 from twin.kinematics.camera_rig import CameraRig
 from twin.core.transforms import quat_z
@@ -82,6 +83,8 @@ class Stage:
                                       or m.body(m.geom_bodyid[g]).name.startswith(PANDA_PREFIX)])
         self._robot_groups = m.geom_group[self._robot_geoms].copy()
         self._wall = m.geom("dg_wall").id
+        self._folds = {crease: (m.geom(crease_name(crease)).id, m.mat(crease_name(crease)).id)
+                       for crease in CREASES}
         self._distractors = [(m.body(props.distractor_name(i)).id, m.geom(props.distractor_name(i)).id)
                              for i in range(len(DISTRACTOR_KINDS))]
 
@@ -127,6 +130,25 @@ class Stage:
             m.geom_rgba[geom] = d.rgba
             m.geom_group[geom] = props.ACTIVE_GROUP
 
+    def apply_folds(self, params: SampleParams) -> None:
+        """Show the creases the parameters ask for on the board's top face, park the others."""
+        m = self.scene.model
+        shown = {f.crease: f for f in params.folds}
+        for crease, (geom, mat) in self._folds.items():
+            fold = shown.get(crease)
+            if fold is None:
+                m.geom_group[geom] = PARKED_GROUP
+                continue
+            across = 1 if crease == "ranks" else 0  # the board axis the crease's width lies on
+            m.geom_size[geom, across] = fold.width / 2
+            m.geom_pos[geom, across] = fold.offset
+            m.mat_rgba[mat] = fold.rgba
+            m.geom_group[geom] = props.ACTIVE_GROUP
+
+    def fold_geoms(self) -> list[int]:
+        """The crease strips' geoms (flat on the board: they hide nothing labelled)."""
+        return [geom for geom, _ in self._folds.values()]
+
     def apply(self, params: SampleParams, board: chess.Board) -> Staged:
         """Set the scene up for one image and run ``mj_forward``.
 
@@ -147,6 +169,7 @@ class Stage:
         self.apply_lights(params)
         self.apply_materials(params)
         self.apply_distractors(params)
+        self.apply_folds(params)
         return Staged([p for p in posed if p.square is not None], self.move_camera(params),
                       [p for p in posed if p.square is None], meshes)
 

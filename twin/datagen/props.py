@@ -3,7 +3,8 @@
 :func:`add_props` is passed to :func:`twin.scenes.builder.build_scene` as ``extend``. It adds
 one material per table look and per wall look (procedural textures, fixed seed), a wall behind
 the table, and one body per distractor slot (:data:`twin.datagen.randomize.DISTRACTOR_KINDS`),
-parked under the table; with ``board_looks``, one material per other board print
+parked under the table, and a parked crease strip per fold line of the board
+(:mod:`twin.datagen.folds`); with ``board_looks``, one material per other board print
 (:data:`BOARD_LOOKS`, the wide domain's). Nothing here changes per image: :mod:`twin.datagen.apply` switches
 materials, moves distractors and tints colours on the compiled model.
 """
@@ -17,6 +18,7 @@ import numpy as np
 from twin import config
 from twin.assets.board import BoardColours, board_texture
 from twin.assets.board import encode_png as encode_rgb_png
+from twin.datagen.folds import CREASES, HALF_THICKNESS, LIFT, crease_name
 from twin.datagen.randomize import DISTRACTOR_KINDS, TABLE_LOOKS, WALL_LOOKS
 from twin.images import encode_png
 from twin.scenes.builder import PARKED_GROUP, PIECE_GROUP, POOL_PARK_Z
@@ -152,7 +154,24 @@ def add_props(spec: mujoco.MjSpec, board_looks=("printed",)) -> None:
     _add_looks(spec)
     _add_wall(spec)
     _add_distractors(spec)
+    _add_folds(spec)
     _draw_table_last(spec)
+
+
+def _add_folds(spec: mujoco.MjSpec) -> None:
+    """One parked crease strip per fold line on the board's top face (:mod:`twin.datagen.folds`),
+    each with its own unlit-looking material (no specular) whose colour the stage sets."""
+    board = spec.body("board")
+    if board is None:  # a spec without the board
+        return
+    half = config.BOARD_SIZE / 2
+    for crease in CREASES:
+        name = crease_name(crease)
+        spec.add_material(name=name, rgba=[1.0, 1.0, 1.0, 0.3], specular=0.0, shininess=0.0)
+        size = [half, 0.001, HALF_THICKNESS] if crease == "ranks" else [0.001, half, HALF_THICKNESS]
+        board.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=size,
+                       pos=[0.0, 0.0, config.BOARD_THICKNESS + LIFT + HALF_THICKNESS],
+                       material=name, contype=0, conaffinity=0, group=PARKED_GROUP)
 
 
 #: The body that carries the table top in the generator's scene (see :func:`_draw_table_last`).

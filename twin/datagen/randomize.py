@@ -4,8 +4,9 @@
 the board pose, each piece's offset and turn, the lights, the materials of the board, pieces,
 table and wall, the distractor objects, the camera request, the sensor effects and (where the
 ranges ask for them, drawn last so that the other draws stay as they were) the piece set's
-proportions (:mod:`twin.datagen.piece_shapes`) and the captured pieces standing beside the
-board (:mod:`twin.datagen.captured`). The ranges
+proportions (:mod:`twin.datagen.piece_shapes`), the captured pieces standing beside the
+board (:mod:`twin.datagen.captured`) and the creases of a folded board
+(:mod:`twin.datagen.folds`). The ranges
 (:class:`Ranges`) default to a real table in a lab; the parameters are recorded in each image's
 labels (:func:`params_to_json`).
 """
@@ -21,6 +22,7 @@ import numpy as np
 
 from twin import config
 from twin.datagen.captured import CapturedParams, draw_captured
+from twin.datagen.folds import FoldParams, draw_folds
 from twin.datagen.photo_camera import photo_pose
 from twin.datagen.piece_shapes import draw_proportions
 from twin.scenes.sensor import NOISE_MARGIN
@@ -96,6 +98,8 @@ class Ranges:
             the board (:mod:`twin.datagen.captured`; 0: none ever).
         piece_width_scale, piece_height_scale: Ranges of a piece set's width and height as a
             share of the robot's set (:mod:`twin.datagen.piece_shapes`; (1, 1): its own).
+        fold_share: Share of images whose board shows the creases of its folds
+            (:mod:`twin.datagen.folds`; 0: never).
     """
 
     board_shift: float = 0.02
@@ -138,6 +142,7 @@ class Ranges:
     captured_share: float = 0.0
     piece_width_scale: tuple[float, float] = (1.0, 1.0)
     piece_height_scale: tuple[float, float] = (1.0, 1.0)
+    fold_share: float = 0.0
 
 
 @dataclass
@@ -235,6 +240,7 @@ class SampleParams:
         captured: The captured pieces standing beside the board (none in most presets).
         piece_scale: Piece name -> [width, height] scale of the set's shapes (empty: the
             robot's set as built).
+        folds: The creases the board shows (none on a flat board).
     """
 
     board_pose: list[float]
@@ -250,6 +256,7 @@ class SampleParams:
     domain: str = "robot"
     captured: list[CapturedParams] = field(default_factory=list)
     piece_scale: dict[str, list[float]] = field(default_factory=dict)
+    folds: list[FoldParams] = field(default_factory=list)
 
     def pose(self) -> config.BoardPose:
         """Return the board pose as a :class:`twin.config.BoardPose`."""
@@ -462,9 +469,10 @@ def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = R
     scale = draw_proportions(rng, ranges.piece_width_scale, ranges.piece_height_scale)
     widest = max((w for w, _ in scale.values()), default=1.0)
     captured = draw_captured(rng, board, board_pose, ranges.captured_share, widest)
+    folds = draw_folds(rng, ranges.fold_share, materials["board"].look)
     return SampleParams(board_pose, offsets, yaws, lights, ambient, materials, distractors,
                         camera, sensor, domain=ranges.domain, captured=captured,
-                        piece_scale=scale)
+                        piece_scale=scale, folds=folds)
 
 
 def params_to_json(params: SampleParams) -> str:

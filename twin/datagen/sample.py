@@ -144,12 +144,13 @@ class SampleMaker:
         return labels
 
     def under_pieces(self) -> list[int]:
-        """The flat boxes of label 0 under the board's top face (table, board): no piece hides
-        behind them, so the segmentation leaves them out."""
+        """The flat boxes of label 0 under the board's top face (table, board) and the creases
+        on it (:mod:`twin.datagen.folds`, 0.3 mm high): no piece hides behind them, so the
+        segmentation leaves them out."""
         board = self._board_geom
         top = self.scene.data.geom_xpos[board][2] + self.scene.model.geom_size[board][2]
         return [g for g in culling.flat_geoms_below(self.scene.model, self.scene.data, top)
-                if self._base_labels[g] == 0]
+                if self._base_labels[g] == 0] + self.stage.fold_geoms()
 
     def _view(self, params: SampleParams) -> str:
         """The view an image is taken from: the hand camera, or a person's photo camera."""
