@@ -18,7 +18,7 @@ import numpy as np
 
 from twin.datagen import props
 from twin.datagen.folds import CREASES, crease_name
-from twin.datagen.piece_shapes import PieceShapes
+from twin.datagen.piece_shapes import PIECE_MESHES, PieceShapes
 from twin.kinematics.camera_rig import CameraRig
 from twin.core.transforms import quat_z
 from twin.datagen.randomize import DISTRACTOR_KINDS, SampleParams
@@ -50,12 +50,24 @@ class Staged:
             no square).
         meshes: Ids of the piece meshes whose shape changed (:mod:`twin.datagen.piece_shapes`):
             a renderer must upload them again.
+        piece_scale: The pieces' shapes as set: :func:`piece_scale` of the parameters.
     """
 
     placements: list[Placement]
     arm_qpos: np.ndarray
     beside: list[Placement] = field(default_factory=list)
     meshes: list[int] = field(default_factory=list)
+    piece_scale: dict[str, list[float]] = field(default_factory=dict)
+
+
+def piece_scale(params: SampleParams) -> dict[str, list[float]]:
+    """The pieces' [width, height] scales an image sets: its set's proportions times its
+    board's scale (a larger board comes with larger pieces); empty for the robot's set."""
+    k = params.board_scale()
+    if k == 1.0:
+        return dict(params.piece_scale)
+    return {name: [w * k, h * k] for name, (w, h) in
+            ((n, params.piece_scale.get(n, (1.0, 1.0))) for n in PIECE_MESHES)}
 
 
 class Stage:
@@ -78,13 +90,17 @@ class Stage:
         self._board_geom = m.geom("board").id
         self._photo = m.camera("photo").id if mujoco.mj_name2id(
             m, mujoco.mjtObj.mjOBJ_CAMERA, "photo") >= 0 else None
+        self._board_half = m.geom_size[self._board_geom, :2].copy()
+        # What a person's photo does not show: the robot and its capture box.
         self._robot_geoms = np.array([g for g in range(m.ngeom)
                                       if m.geom(g).name.startswith(PANDA_PREFIX)
-                                      or m.body(m.geom_bodyid[g]).name.startswith(PANDA_PREFIX)])
+                                      or m.body(m.geom_bodyid[g]).name.startswith(PANDA_PREFIX)
+                                      or m.geom(g).name.startswith("capture_box")])
         self._robot_groups = m.geom_group[self._robot_geoms].copy()
         self._wall = m.geom("dg_wall").id
         self._folds = {crease: (m.geom(crease_name(crease)).id, m.mat(crease_name(crease)).id)
                        for crease in CREASES}
+        self._fold_sizes = {c: m.geom_size[g].copy() for c, (g, _) in self._folds.items()}
         self._distractors = [(m.body(props.distractor_name(i)).id, m.geom(props.distractor_name(i)).id)
                              for i in range(len(DISTRACTOR_KINDS))]
 
@@ -140,8 +156,10 @@ class Stage:
                 m.geom_group[geom] = PARKED_GROUP
                 continue
             across = 1 if crease == "ranks" else 0  # the board axis the crease's width lies on
+            m.geom_size[geom] = self._fold_sizes[crease]
+            m.geom_size[geom, 1 - across] *= params.board_scale()  # across the whole board
             m.geom_size[geom, across] = fold.width / 2
-            m.geom_pos[geom, across] = fold.offset
+            m.geom_pos[geom, across] = fold.offset * params.board_scale()
             m.mat_rgba[mat] = fold.rgba
             m.geom_group[geom] = props.ACTIVE_GROUP
 
@@ -157,28 +175,31 @@ class Stage:
         """
         m = self.scene.model
         pose = params.pose()
+        k = params.board_scale()
         m.body_pos[self._board, :2] = pose.x, pose.y
         m.body_quat[self._board] = quat_z(pose.yaw)
-        offsets = {chess.parse_square(sq): tuple(v) for sq, v in params.offsets.items()}
+        m.geom_size[self._board_geom, :2] = self._board_half * k  # the print scales with it
+        offsets = {chess.parse_square(sq): (v[0] * k, v[1] * k) for sq, v in params.offsets.items()}
         yaws = {chess.parse_square(sq): v for sq, v in params.yaws.items()}
-        placements = placement_mod.place_pieces(board, pose, offsets=offsets, yaws=yaws)
+        placements = placement_mod.place_pieces(board, pose, offsets=offsets, yaws=yaws, scale=k)
         beside = [Placement(f"captured_{c.symbol}{i}", chess.Piece.from_symbol(c.symbol), None,
                             (c.pos[0], c.pos[1]), c.yaw) for i, c in enumerate(params.captured)]
         posed = pose_pool(self.scene, board, placements + beside, pose)
-        meshes = self.shapes.apply(params.piece_scale)
+        shapes = piece_scale(params)
+        meshes = self.shapes.apply(shapes)
         self.apply_lights(params)
         self.apply_materials(params)
         self.apply_distractors(params)
         self.apply_folds(params)
         return Staged([p for p in posed if p.square is not None], self.move_camera(params),
-                      [p for p in posed if p.square is None], meshes)
+                      [p for p in posed if p.square is None], meshes, shapes)
 
     def move_camera(self, params: SampleParams) -> np.ndarray:
         """Move the arm for the parameters' camera request, run ``mj_forward``; return the arm.
 
         A ``photo`` request (a person's camera, :mod:`twin.datagen.photo_camera`) places the
-        scene's free ``photo`` camera instead, leaves the arm at the ready view and hides it (a
-        person's photo of a board shows no robot).
+        scene's free ``photo`` camera instead, leaves the arm at the ready view and hides it and
+        the capture box (a person's photo of a board shows no robot).
         """
         m = self.scene.model
         request = params.camera

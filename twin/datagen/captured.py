@@ -70,11 +70,11 @@ def captured_pieces(board: chess.Board) -> dict[chess.Color, list[chess.Piece]]:
 
 
 def _row(rng: np.random.Generator, pieces: list[chess.Piece], side: str,
-         width_scale: float) -> list[tuple]:
+         width_scale: float, board_scale: float) -> list[tuple]:
     """Lay pieces in a row along a side: (piece, board-frame x, y, yaw) of those that fit."""
-    start, end = SIDES[side]
+    start, end = (board_scale * v for v in SIDES[side])
     along = start + float(rng.uniform(0.0, 0.03))
-    edge = config.BOARD_SIZE / 2 + float(rng.uniform(*EDGE_GAP))
+    edge = board_scale * config.BOARD_SIZE / 2 + float(rng.uniform(*EDGE_GAP))
     out = []
     for piece in pieces:
         radius = config.PIECE_DIMENSIONS[piece.piece_type][1] / 2 * width_scale
@@ -89,7 +89,8 @@ def _row(rng: np.random.Generator, pieces: list[chess.Piece], side: str,
 
 
 def draw_captured(rng: np.random.Generator, board: chess.Board, board_pose: list[float],
-                  share: float, width_scale: float = 1.0) -> list[CapturedParams]:
+                  share: float, width_scale: float = 1.0,
+                  board_scale: float = 1.0) -> list[CapturedParams]:
     """Draw where a position's captured pieces stand beside the board (see the module).
 
     Args:
@@ -98,7 +99,9 @@ def draw_captured(rng: np.random.Generator, board: chess.Board, board_pose: list
         board_pose: (x, y, yaw) of the board (world, m and rad).
         share: Share of images that show them (the others show none).
         width_scale: The widest width scale of the image's pieces
-            (:mod:`twin.datagen.piece_shapes`): the rows' spacing follows it.
+            (:mod:`twin.datagen.piece_shapes`, times the board's scale): the rows' spacing
+            follows it.
+        board_scale: The board's size as a share of the robot's: the sides grow with it.
     """
     if share <= 0 or rng.random() >= share:
         return []
@@ -110,7 +113,7 @@ def draw_captured(rng: np.random.Generator, board: chess.Board, board_pose: list
     for color, side in zip(chess.COLORS, sides):
         pieces = list(lost[color])
         rng.shuffle(pieces)
-        for piece, x, y, turn in _row(rng, pieces, side, width_scale):
+        for piece, x, y, turn in _row(rng, pieces, side, width_scale, board_scale):
             out.append(CapturedParams(piece.symbol(), [bx + c * x - s * y, by + s * x + c * y],
                                       turn, side))
     return out

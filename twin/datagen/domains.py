@@ -15,14 +15,16 @@
   of other proportions, 0.9-1.1 the robot set's width and 0.88-1.12 its height, each type's
   height a further +-4 % (:mod:`twin.datagen.piece_shapes`); in 40 % of the images a board that
   folds (any but solid wood) shows the creases of folding in half or in quarters
-  (:mod:`twin.datagen.folds`).
+  (:mod:`twin.datagen.folds`); in a person's photo the board has squares of 45-60 mm (the
+  whole print, the pieces and the captured ones' rows scale with it; the robot's own views keep
+  its 50 mm board).
 
 Every range of a preset is recorded in the data set's manifest (its config's ``ranges``) and in
 each image's parameters (``params``: ``domain``, the camera's ``photo`` pose, the board's
 ``look``, the sensor's ``sharpen`` and ``downscale``, the ``captured`` pieces and where they
-stand, the ``piece_scale`` of each type, the ``folds``). What the wide domain does not yet
-vary: the square size (the geometry is the robot's 50 mm), and a fold's bend (its crease is
-drawn; the board stays flat).
+stand, the ``piece_scale`` of each type, the ``folds``, the ``square_size``). What the wide
+domain does not yet vary: a fold's bend (its crease is drawn; the board stays flat), and the
+square size of the boards the robot's own camera sees (always its 50 mm board).
 """
 
 from __future__ import annotations
@@ -52,5 +54,6 @@ def domain_ranges(name: str) -> Ranges:
             kelvin=(2500.0, 7000.0), key_intensity=(0.30, 0.95), ambient=(0.05, 0.32),
             exposure_stops=(-0.8, 0.6), white_balance=0.10, sharpen=(0.0, 1.2),
             downscale=(0.35, 1.0), jpeg_quality=(35, 95), captured_share=0.6,
-            piece_width_scale=(0.9, 1.1), piece_height_scale=(0.88, 1.12), fold_share=0.4)
+            piece_width_scale=(0.9, 1.1), piece_height_scale=(0.88, 1.12), fold_share=0.4,
+            square_size=(0.045, 0.060))
     raise UnknownDomainError(f"unknown domain {name!r}: choose one of {', '.join(DOMAINS)}")

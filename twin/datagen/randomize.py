@@ -100,6 +100,9 @@ class Ranges:
             share of the robot's set (:mod:`twin.datagen.piece_shapes`; (1, 1): its own).
         fold_share: Share of images whose board shows the creases of its folds
             (:mod:`twin.datagen.folds`; 0: never).
+        square_size: Range of the square size (m) of the board in a person's photo: the whole
+            print (border and markers too), the pieces and the distance of the captured ones
+            scale with it; the robot's own views keep its 50 mm board.
     """
 
     board_shift: float = 0.02
@@ -143,6 +146,7 @@ class Ranges:
     piece_width_scale: tuple[float, float] = (1.0, 1.0)
     piece_height_scale: tuple[float, float] = (1.0, 1.0)
     fold_share: float = 0.0
+    square_size: tuple[float, float] = (config.SQUARE_SIZE, config.SQUARE_SIZE)
 
 
 @dataclass
@@ -241,6 +245,8 @@ class SampleParams:
         piece_scale: Piece name -> [width, height] scale of the set's shapes (empty: the
             robot's set as built).
         folds: The creases the board shows (none on a flat board).
+        square_size: The board's square size (m); :meth:`board_scale` is its share of the
+            robot's.
     """
 
     board_pose: list[float]
@@ -257,11 +263,16 @@ class SampleParams:
     captured: list[CapturedParams] = field(default_factory=list)
     piece_scale: dict[str, list[float]] = field(default_factory=dict)
     folds: list[FoldParams] = field(default_factory=list)
+    square_size: float = config.SQUARE_SIZE
 
     def pose(self) -> config.BoardPose:
         """Return the board pose as a :class:`twin.config.BoardPose`."""
         x, y, yaw = self.board_pose
         return config.BoardPose(x=x, y=y, yaw=yaw)
+
+    def board_scale(self) -> float:
+        """Return the board's size as a share of the robot's (1: its 50 mm squares)."""
+        return self.square_size / config.SQUARE_SIZE
 
 
 def kelvin_to_rgb(kelvin: float) -> np.ndarray:
@@ -466,13 +477,39 @@ def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = R
     distractors = _draw_distractors(rng, ranges)
     camera = draw_camera(rng, ranges, centre, aspect)
     sensor = _draw_sensor(rng, ranges)
+    square = _draw_square(rng, ranges, camera)
+    _make_room(distractors, board_pose, square / config.SQUARE_SIZE)
     scale = draw_proportions(rng, ranges.piece_width_scale, ranges.piece_height_scale)
     widest = max((w for w, _ in scale.values()), default=1.0)
-    captured = draw_captured(rng, board, board_pose, ranges.captured_share, widest)
+    captured = draw_captured(rng, board, board_pose, ranges.captured_share,
+                             widest * square / config.SQUARE_SIZE, square / config.SQUARE_SIZE)
     folds = draw_folds(rng, ranges.fold_share, materials["board"].look)
     return SampleParams(board_pose, offsets, yaws, lights, ambient, materials, distractors,
                         camera, sensor, domain=ranges.domain, captured=captured,
-                        piece_scale=scale, folds=folds)
+                        piece_scale=scale, folds=folds, square_size=square)
+
+
+def _draw_square(rng: np.random.Generator, r: Ranges, camera: CameraRequest) -> float:
+    """The square size of the image's board: drawn for a person's photo where the range is
+    open, the robot's otherwise (its own views show its own board)."""
+    lo, hi = r.square_size
+    if camera.view != "photo" or lo == hi == config.SQUARE_SIZE:
+        return config.SQUARE_SIZE
+    return _u(rng, lo, hi)
+
+
+def _make_room(distractors: list[DistractorParams], board_pose: list[float],
+               board_scale: float) -> None:
+    """Move the distractors out by as much as a larger board grows, away from its centre
+    along each axis they lie beyond it on (their regions are drawn for the robot's board)."""
+    grow = (board_scale - 1.0) * config.BOARD_SIZE / 2
+    if grow <= 0:
+        return
+    centre = np.asarray(board_pose[:2])
+    for d in distractors:
+        away = np.asarray(d.pos[:2]) - centre
+        beyond = np.abs(away) > config.BOARD_SIZE / 2
+        d.pos[:2] = (np.asarray(d.pos[:2]) + np.sign(away) * beyond * grow).tolist()
 
 
 def params_to_json(params: SampleParams) -> str:

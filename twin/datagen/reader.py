@@ -101,9 +101,19 @@ class StoredSample:
         x, y, yaw, z = (float(v) for v in self.row["board_pose"])
         return config.BoardPose(x=x, y=y, yaw=yaw, z=z)
 
+    def board_scale(self) -> float:
+        """The board's size as a share of the robot's: its ``square_size`` (recorded in the
+        parameters; other than 50 mm only in the wide domain's photos) over 50 mm."""
+        if "params" not in self.row:
+            raise DatasetError("the board's geometry needs the sample's params field (its "
+                               "square size); read it with the params field")
+        return float(self.params().get("square_size", config.SQUARE_SIZE)) / config.SQUARE_SIZE
+
     def geometry(self) -> BoardImageGeometry:
-        """The board in this image: the true board pose projected through the true camera."""
-        return project_board(self.pose(), self.row["K"], self.row["T_world_cam"])
+        """The board in this image: the true board pose projected through the true camera,
+        at the board's size (:meth:`board_scale`)."""
+        return project_board(self.pose(), self.row["K"], self.row["T_world_cam"],
+                             scale=self.board_scale())
 
     def occupancy(self) -> np.ndarray:
         """(64,) whether each square holds a piece."""

@@ -161,7 +161,7 @@ class SampleMaker:
         view = self._view(params)
         K = render.intrinsics(self.scene, view, self.cfg.width, self.cfg.height).matrix()
         T = render.extrinsics(self.scene, view)
-        return K, T, project_board(pose, K, T)
+        return K, T, project_board(pose, K, T, scale=params.board_scale())
 
     def _in_view(self, geometry: BoardImageGeometry) -> bool:
         return geometry.inside_image(self.cfg.width, self.cfg.height,
@@ -206,11 +206,18 @@ class SampleMaker:
         board = chess.Board(fen)
         params = draw_params(rng, board, self.cfg.ranges, self.aspect)
         staged = self.stage.apply(params, board)
-        self.renderer.upload_meshes(staged.meshes)
-        self.visibility.stretch(params.piece_scale)
-        placements = staged.placements
+        meshes = staged.meshes
         pose = params.pose()
         K, T, geometry = self._place_camera(rng, params, pose)
+        if params.camera.view != PHOTO_VIEW and params.square_size != config.SQUARE_SIZE:
+            # A redraw left the person's photo for the robot's view: the robot's own board.
+            params.square_size = config.SQUARE_SIZE
+            staged = self.stage.apply(params, board)
+            meshes = sorted(set(meshes) | set(staged.meshes))
+            K, T, geometry = self._geometry(params, pose)
+        self.renderer.upload_meshes(meshes)
+        self.visibility.stretch(staged.piece_scale)
+        placements = staged.placements
         self.renderer.update(self.scene.data, render.camera_name(self.scene, self._view(params)))
         bgr, depth = self.renderer.bgr(depth=self.cfg.depth)
         labels = self.renderer.labels(self.geom_labels(placements, staged.beside),

@@ -265,7 +265,8 @@ def require_squares_in_image(geometry: BoardImageGeometry, width: int, height: i
     return geometry
 
 
-def project_board(fit_or_pose, K: np.ndarray, T_world_cam: np.ndarray) -> BoardImageGeometry:
+def project_board(fit_or_pose, K: np.ndarray, T_world_cam: np.ndarray,
+                  scale: float = 1.0) -> BoardImageGeometry:
     """Project the board's grid, squares and markers into a camera image.
 
     Args:
@@ -273,12 +274,14 @@ def project_board(fit_or_pose, K: np.ndarray, T_world_cam: np.ndarray) -> BoardI
             holding one (e.g. :class:`twin.perception.localize.BoardFit`).
         K: 3x3 intrinsic matrix.
         T_world_cam: 4x4 pose of the optical frame.
+        scale: The board's size as a share of the robot's (a board of 60 mm squares: 1.2),
+            the whole print scaled about its centre (the data generator's other boards).
 
     Returns:
         The board's image geometry.
     """
     pose: config.BoardPose = getattr(fit_or_pose, "pose", fit_or_pose)
-    grid_world = board_geometry.board_to_world(board_geometry.grid_points_board(), pose)
+    grid_world = board_geometry.board_to_world(board_geometry.grid_points_board() * scale, pose)
     grid_px = project_points(grid_world, K, T_world_cam)
     corners_px = np.stack([grid_px[0, 0], grid_px[8, 0], grid_px[8, 8], grid_px[0, 8]])
     files, ranks = np.meshgrid(np.arange(8), np.arange(8), indexing="xy")
@@ -287,7 +290,7 @@ def project_board(fit_or_pose, K: np.ndarray, T_world_cam: np.ndarray) -> BoardI
         [grid_px[f, r], grid_px[f + 1, r], grid_px[f + 1, r + 1], grid_px[f, r + 1]], axis=1
     )
     markers_world = {
-        mid: board_geometry.board_to_world(board_geometry.marker_corners_board(mid), pose)
+        mid: board_geometry.board_to_world(board_geometry.marker_corners_board(mid) * scale, pose)
         for mid in sorted(config.MARKER_IDS.values())
     }
     markers_px = {mid: project_points(p, K, T_world_cam) for mid, p in markers_world.items()}

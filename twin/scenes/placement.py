@@ -71,6 +71,7 @@ def place_pieces(
     rng: np.random.Generator | None = None,
     max_offset: float = 0.0,
     max_yaw: float = 0.0,
+    scale: float = 1.0,
 ) -> list[Placement]:
     """Place the pieces of a position on the board.
 
@@ -86,6 +87,8 @@ def place_pieces(
         rng: Random generator for jitter.
         max_offset: Largest random offset per axis (m).
         max_yaw: Largest random extra yaw (rad).
+        scale: The board's size as a share of the robot's (its square centres scaled about
+            the board's centre; the offsets are taken as given).
     """
     offsets = offsets or {}
     yaws = yaws or {}
@@ -103,7 +106,7 @@ def place_pieces(
             extra = float(rng.uniform(-max_yaw, max_yaw))
         else:
             extra = 0.0
-        xy_board = board_geometry.square_centre_board(square) + [dx, dy]
+        xy_board = board_geometry.square_centre_board(square) * scale + [dx, dy]
         xy = board_geometry.board_to_world(xy_board, pose)[:2]
         placements.append(
             Placement(
