@@ -58,8 +58,15 @@ def test_the_wide_domain_draws_photos_from_every_side_and_records_its_ranges():
     assert any(p.sensor.sharpen > 0.5 for p in draws)
     labels = json.loads(params_to_json(draws[0]))  # what every image's labels record
     assert labels["domain"] == "wide" and "sharpen" in labels["sensor"]
+    assert {"captured", "piece_scale", "folds", "square_size"} <= set(labels)
+    assert any(json.loads(params_to_json(p))["piece_scale"] for p in draws)
+    assert any(json.loads(params_to_json(p))["folds"] for p in draws)
+    assert len({json.loads(params_to_json(p))["square_size"] for p in draws}) > 10
     recorded = GenerationConfig(positions=1, ranges=ranges).to_dict()["ranges"]
     assert recorded["domain"] == "wide" and recorded["photo_share"] == ranges.photo_share
+    assert recorded["captured_share"] == 0.6 and recorded["fold_share"] == 0.4
+    assert tuple(recorded["square_size"]) == (0.045, 0.060)
+    assert tuple(recorded["piece_height_scale"]) == (0.88, 1.12)
     assert GenerationConfig.from_dict(GenerationConfig(positions=1, ranges=ranges).to_dict()
                                       ).ranges == ranges
 
