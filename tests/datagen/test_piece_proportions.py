@@ -1,4 +1,7 @@
-"""Tests of twin.datagen.piece_shapes: piece sets of other proportions, stretched per image."""
+"""Tests of twin.datagen.piece_shapes: piece sets of other proportions, stretched per image.
+
+(Named apart from tests/core/test_piece_shapes.py: test basenames are unique.)
+"""
 
 from __future__ import annotations
 
