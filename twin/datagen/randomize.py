@@ -3,10 +3,10 @@
 :func:`draw_params` draws, in a fixed order, everything that varies from image to image:
 the board pose, each piece's offset and turn, the lights, the materials of the board, pieces,
 table and wall, the distractor objects, the camera request, the sensor effects and (where the
-ranges ask for them, drawn last so that the other draws stay as they were) the piece set's
-proportions (:mod:`twin.datagen.piece_shapes`), the captured pieces standing beside the
-board (:mod:`twin.datagen.captured`) and the creases of a folded board
-(:mod:`twin.datagen.folds`). The ranges
+ranges ask for them, drawn last so that the other draws stay as they were) the square size of
+the board in a person's photo, the piece set's proportions (:mod:`twin.datagen.piece_shapes`),
+the captured pieces standing beside the board (:mod:`twin.datagen.captured`) and the creases
+of a folded board (:mod:`twin.datagen.folds`). The ranges
 (:class:`Ranges`) default to a real table in a lab; the parameters are recorded in each image's
 labels (:func:`params_to_json`).
 """
