@@ -4,7 +4,7 @@
 the board pose, each piece's offset and turn, the lights, the materials of the board, pieces,
 table and wall, the distractor objects, the camera request, the sensor effects and (where the
 ranges ask for them, drawn last so that the other draws stay as they were) the square size of
-the board in a person's photo, the piece set's proportions (:mod:`twin.datagen.piece_shapes`),
+the board in a person's photo (:mod:`twin.datagen.board_size`), the piece set's proportions (:mod:`twin.datagen.piece_shapes`),
 the captured pieces standing beside the board (:mod:`twin.datagen.captured`) and the creases
 of a folded board (:mod:`twin.datagen.folds`). The ranges
 (:class:`Ranges`) default to a real table in a lab; the parameters are recorded in each image's
@@ -21,6 +21,7 @@ import chess
 import numpy as np
 
 from twin import config
+from twin.datagen.board_size import draw_square_size, make_room
 from twin.datagen.captured import CapturedParams, draw_captured
 from twin.datagen.folds import FoldParams, draw_folds
 from twin.datagen.photo_camera import photo_pose
@@ -477,8 +478,8 @@ def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = R
     distractors = _draw_distractors(rng, ranges)
     camera = draw_camera(rng, ranges, centre, aspect)
     sensor = _draw_sensor(rng, ranges)
-    square = _draw_square(rng, ranges, camera)
-    _make_room(distractors, board_pose, square / config.SQUARE_SIZE)
+    square = draw_square_size(rng, ranges.square_size, camera.view)
+    make_room(distractors, board_pose, square / config.SQUARE_SIZE)
     scale = draw_proportions(rng, ranges.piece_width_scale, ranges.piece_height_scale)
     widest = max((w for w, _ in scale.values()), default=1.0)
     captured = draw_captured(rng, board, board_pose, ranges.captured_share,
@@ -487,29 +488,6 @@ def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = R
     return SampleParams(board_pose, offsets, yaws, lights, ambient, materials, distractors,
                         camera, sensor, domain=ranges.domain, captured=captured,
                         piece_scale=scale, folds=folds, square_size=square)
-
-
-def _draw_square(rng: np.random.Generator, r: Ranges, camera: CameraRequest) -> float:
-    """The square size of the image's board: drawn for a person's photo where the range is
-    open, the robot's otherwise (its own views show its own board)."""
-    lo, hi = r.square_size
-    if camera.view != "photo" or lo == hi == config.SQUARE_SIZE:
-        return config.SQUARE_SIZE
-    return _u(rng, lo, hi)
-
-
-def _make_room(distractors: list[DistractorParams], board_pose: list[float],
-               board_scale: float) -> None:
-    """Move the distractors out by as much as a larger board grows, away from its centre
-    along each axis they lie beyond it on (their regions are drawn for the robot's board)."""
-    grow = (board_scale - 1.0) * config.BOARD_SIZE / 2
-    if grow <= 0:
-        return
-    centre = np.asarray(board_pose[:2])
-    for d in distractors:
-        away = np.asarray(d.pos[:2]) - centre
-        beyond = np.abs(away) > config.BOARD_SIZE / 2
-        d.pos[:2] = (np.asarray(d.pos[:2]) + np.sign(away) * beyond * grow).tolist()
 
 
 def params_to_json(params: SampleParams) -> str:

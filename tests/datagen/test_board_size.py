@@ -1,4 +1,4 @@
-"""Tests of the wide domain's board sizes: squares of 45-60 mm in people's photos."""
+"""Tests of twin.datagen.board_size and the board scale it sets: squares of 45-60 mm in people's photos."""
 
 from __future__ import annotations
 
