@@ -1,4 +1,4 @@
-"""Tests of twin.datagen.board_size and the board scale it sets: squares of 45-60 mm in people's photos."""
+"""Tests of twin.datagen.board_size and the scale it sets: 45-60 mm squares in photos."""
 
 from __future__ import annotations
 
