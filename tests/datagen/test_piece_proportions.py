@@ -1,7 +1,4 @@
-"""Tests of twin.datagen.piece_shapes: piece sets of other proportions, stretched per image.
-
-(Named apart from tests/core/test_piece_shapes.py: test basenames are unique.)
-"""
+"""Tests of twin.datagen.proportions and .piece_stretch: other proportions, stretched per image."""
 
 from __future__ import annotations
 
@@ -11,8 +8,8 @@ import pytest
 
 from twin.core.transforms import quat_matrix
 from twin.datagen.domains import domain_ranges
-from twin.datagen.piece_shapes import PIECE_MESHES, TYPE_HEIGHT_SPREAD, PieceShapes, \
-    draw_proportions
+from twin.datagen.piece_stretch import PieceShapes
+from twin.datagen.proportions import PIECE_MESHES, TYPE_HEIGHT_SPREAD, draw_proportions
 from twin.datagen.randomize import Ranges, draw_params
 
 

@@ -18,7 +18,8 @@ import numpy as np
 
 from twin.datagen import props
 from twin.datagen.folds import CREASES, crease_name
-from twin.datagen.piece_shapes import PIECE_MESHES, PieceShapes
+from twin.datagen.piece_stretch import PieceShapes
+from twin.datagen.proportions import PIECE_MESHES
 from twin.kinematics.camera_rig import CameraRig
 from twin.core.transforms import quat_z
 from twin.datagen.randomize import DISTRACTOR_KINDS, SampleParams
@@ -48,7 +49,7 @@ class Staged:
         arm_qpos: The 7 arm joint angles first set (the hand camera's pose follows from them).
         beside: The captured pieces standing on the table beside the board (pool body names,
             no square).
-        meshes: Ids of the piece meshes whose shape changed (:mod:`twin.datagen.piece_shapes`):
+        meshes: Ids of the piece meshes whose shape changed (:mod:`twin.datagen.piece_stretch`):
             a renderer must upload them again.
         piece_scale: The pieces' shapes as set: :func:`piece_scale` of the parameters.
     """

@@ -99,7 +99,7 @@ def draw_captured(rng: np.random.Generator, board: chess.Board, board_pose: list
         board_pose: (x, y, yaw) of the board (world, m and rad).
         share: Share of images that show them (the others show none).
         width_scale: The widest width scale of the image's pieces
-            (:mod:`twin.datagen.piece_shapes`, times the board's scale): the rows' spacing
+            (:mod:`twin.datagen.piece_stretch`, times the board's scale): the rows' spacing
             follows it.
         board_scale: The board's size as a share of the robot's: the sides grow with it.
     """

@@ -13,7 +13,7 @@
   JPEG 35-95, stronger white-balance and exposure errors); in 60 % of the images the
   position's captured pieces stand beside the board (:mod:`twin.datagen.captured`); piece sets
   of other proportions, 0.9-1.1 the robot set's width and 0.88-1.12 its height, each type's
-  height a further +-4 % (:mod:`twin.datagen.piece_shapes`); in 40 % of the images a board that
+  height a further +-4 % (:mod:`twin.datagen.piece_stretch`); in 40 % of the images a board that
   folds (any but solid wood) shows the creases of folding in half or in quarters
   (:mod:`twin.datagen.folds`); in a person's photo the board has squares of 45-60 mm (the
   whole print, the pieces and the captured ones' rows scale with it; the robot's own views keep

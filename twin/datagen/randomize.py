@@ -4,7 +4,7 @@
 the board pose, each piece's offset and turn, the lights, the materials of the board, pieces,
 table and wall, the distractor objects, the camera request, the sensor effects and (where the
 ranges ask for them, drawn last so that the other draws stay as they were) the square size of
-the board in a person's photo (:mod:`twin.datagen.board_size`), the piece set's proportions (:mod:`twin.datagen.piece_shapes`),
+the board in a person's photo (:mod:`twin.datagen.board_size`), the piece set's proportions (:mod:`twin.datagen.piece_stretch`),
 the captured pieces standing beside the board (:mod:`twin.datagen.captured`) and the creases
 of a folded board (:mod:`twin.datagen.folds`). The ranges
 (:class:`Ranges`) default to a real table in a lab; the parameters are recorded in each image's
@@ -25,7 +25,7 @@ from twin.datagen.board_size import draw_square_size, make_room
 from twin.datagen.captured import CapturedParams, draw_captured
 from twin.datagen.folds import FoldParams, draw_folds
 from twin.datagen.photo_camera import photo_pose
-from twin.datagen.piece_shapes import draw_proportions
+from twin.datagen.proportions import draw_proportions
 from twin.scenes.sensor import NOISE_MARGIN
 
 #: Distractor slots in the scene: one primitive kind each (see :mod:`twin.datagen.props`).
@@ -98,7 +98,7 @@ class Ranges:
         captured_share: Share of images in which the position's captured pieces stand beside
             the board (:mod:`twin.datagen.captured`; 0: none ever).
         piece_width_scale, piece_height_scale: Ranges of a piece set's width and height as a
-            share of the robot's set (:mod:`twin.datagen.piece_shapes`; (1, 1): its own).
+            share of the robot's set (:mod:`twin.datagen.piece_stretch`; (1, 1): its own).
         fold_share: Share of images whose board shows the creases of its folds
             (:mod:`twin.datagen.folds`; 0: never).
         square_size: Range of the square size (m) of the board in a person's photo: the whole

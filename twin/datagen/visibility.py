@@ -124,7 +124,7 @@ class VisibilityEstimator:
         self._scale: dict[str, list[float]] = {}
 
     def stretch(self, proportions: dict[str, list[float]]) -> None:
-        """Stretch the prisms as :class:`twin.datagen.piece_shapes.PieceShapes` stretches the
+        """Stretch the prisms as :class:`twin.datagen.piece_stretch.PieceShapes` stretches the
         meshes (mesh name -> [width, height] about the base; missing: as compiled)."""
         if proportions == self._scale:
             return

@@ -1,8 +1,9 @@
 """Pieces of other proportions: the pool scene's piece meshes stretched per image, no rebuild.
 
 Piece sets differ in more than colour: club sets are squatter or slimmer, some kings tower
-over their queens. :func:`draw_proportions` draws, for one image, a set-wide width and height
-scale and a small further height scale per piece type; :class:`PieceShapes` stretches the
+over their queens. :func:`twin.datagen.proportions.draw_proportions` draws, for one image, a
+set-wide width and height scale and a small further height scale per piece type (no MuJoCo
+there, so that the data set's settings load without it); :class:`PieceShapes` stretches the
 compiled model's piece meshes to them about each piece's base (so a piece still stands on its
 square: its base stays at the body's origin), with the normals, bounding radii and boxes that
 go with them, from the compiled vertices kept aside, and says which meshes changed, for the
@@ -17,31 +18,11 @@ in radius at most.
 
 from __future__ import annotations
 
-import chess
 import mujoco
 import numpy as np
 
 from twin.core.transforms import quat_matrix
-
-#: The piece meshes of the scene, by name (:func:`twin.scenes.builder._add_piece_assets`).
-PIECE_MESHES = tuple(chess.piece_name(t) for t in chess.PIECE_TYPES)
-#: Spread of the further height scale of each piece type, on top of the set-wide one.
-TYPE_HEIGHT_SPREAD = 0.04
-
-
-def draw_proportions(rng: np.random.Generator, width: tuple[float, float],
-                     height: tuple[float, float]) -> dict[str, list[float]]:
-    """Draw one image's proportions: piece name -> [width scale, height scale].
-
-    Empty (the set's compiled shapes, and no draw from ``rng``) when both ranges are (1, 1).
-    """
-    if tuple(width) == (1.0, 1.0) and tuple(height) == (1.0, 1.0):
-        return {}
-    w = float(rng.uniform(*width))
-    h = float(rng.uniform(*height))
-    spread = rng.uniform(1 - TYPE_HEIGHT_SPREAD, 1 + TYPE_HEIGHT_SPREAD, size=len(PIECE_MESHES))
-    return {name: [w, h * float(k)] for name, k in zip(PIECE_MESHES, spread)}
-
+from twin.datagen.proportions import PIECE_MESHES
 
 class PieceShapes:
     """Stretches a compiled model's piece meshes (see the module).
