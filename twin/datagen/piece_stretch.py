@@ -24,6 +24,7 @@ import numpy as np
 from twin.core.transforms import quat_matrix
 from twin.datagen.proportions import PIECE_MESHES
 
+
 class PieceShapes:
     """Stretches a compiled model's piece meshes (see the module).
 
