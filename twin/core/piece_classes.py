@@ -9,9 +9,13 @@ Two orders exist on purpose, and each has one name:
   output order of the twin's piece classifier.
 * :data:`CHESSCOG_PIECE_CLASSES` (``b k n p q r B K N P Q R``): chesscog's classifier order
   (torchvision's ``ImageFolder`` sorts its class names ``black_bishop ... white_rook``).
+
+And :data:`START_COUNTS`, how many pieces of each type a side starts with.
 """
 
 from __future__ import annotations
+
+import chess
 
 #: Stored label codes of the data sets: index in this string (FEN symbols); -1 is empty.
 LABEL_SYMBOLS = "PNBRQKpnbrqk"
@@ -20,3 +24,6 @@ PIECE_CLASSES: tuple[str, ...] = ("B", "K", "N", "P", "Q", "R", "b", "k", "n", "
 #: chesscog's order (sorted class names ``black_bishop`` ... ``white_rook``), as FEN symbols.
 CHESSCOG_PIECE_CLASSES: tuple[str, ...] = ("b", "k", "n", "p", "q", "r",
                                            "B", "K", "N", "P", "Q", "R")
+#: How many pieces of each type a side starts with (python-chess piece types).
+START_COUNTS = {chess.PAWN: 8, chess.KNIGHT: 2, chess.BISHOP: 2, chess.ROOK: 2, chess.QUEEN: 1,
+                chess.KING: 1}

@@ -19,10 +19,8 @@ import chess
 import numpy as np
 
 from twin import config
+from twin.core.piece_classes import START_COUNTS
 
-#: How many pieces of each type a side starts with.
-START_COUNTS = {chess.PAWN: 8, chess.KNIGHT: 2, chess.BISHOP: 2, chess.ROOK: 2, chess.QUEEN: 1,
-                chess.KING: 1}
 #: The sides a row may stand along (board frame): where it runs, from and to (m along the edge).
 SIDES = {"left": (-0.22, 0.22), "right": (0.06, 0.22), "far": (-0.22, 0.22)}
 #: Gap between the board's edge and a row's pieces (m), and between neighbours in a row.

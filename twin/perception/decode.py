@@ -36,7 +36,7 @@ from typing import Sequence
 import chess
 import numpy as np
 
-from twin.core.piece_classes import PIECE_CLASSES
+from twin.core.piece_classes import PIECE_CLASSES, START_COUNTS
 from twin.errors import RecognitionInputError
 from twin.perception.fen import (
     Recognition,
@@ -61,7 +61,7 @@ PIECE_SCREEN = 0.05
 #: Probabilities are clipped to this before the logarithm, so a 0 or 1 output stays comparable.
 _EPS = 1e-9
 #: The starting count of each promotable piece type (a side's set beyond the king and pawns).
-_START_COUNT = {chess.QUEEN: 1, chess.ROOK: 2, chess.BISHOP: 2, chess.KNIGHT: 2}
+_START_COUNT = {t: START_COUNTS[t] for t in (chess.QUEEN, chess.ROOK, chess.BISHOP, chess.KNIGHT)}
 
 
 def label_log_likelihoods(occupancy: np.ndarray, pieces: np.ndarray) -> np.ndarray:
