@@ -93,9 +93,7 @@ def stage_profile(width: int, height: int, images: int) -> dict:
 
         board = chess.Board(fen)
         params = draw_params(np.random.default_rng(sample_seed(0, i)), board, cfg.ranges)
-        staged = maker.stage.apply(params, board)
-        maker.renderer.upload_meshes(staged.meshes)
-        maker.visibility.stretch(staged.piece_scale)
+        staged = maker.staged(params, board)
         K, T, _ = maker._geometry(params, params.pose())
         lap("draw + stage + camera")
         labels_of = maker.geom_labels(staged.placements, staged.beside)
@@ -297,8 +295,8 @@ def culling_check(width: int, height: int, images: int) -> dict:
     for i, fen in enumerate(list(self_play_positions(images, seed=2).values())[:images]):
         board = chess.Board(fen)
         params = draw_params(np.random.default_rng(sample_seed(0, i)), board, cfg.ranges)
-        placements = maker.stage.apply(params, board).placements
-        geom_labels = maker.geom_labels(placements)
+        staged = maker.staged(params, board)
+        geom_labels = maker.geom_labels(staged.placements, staged.beside)
         out = []
         for renderer, below in ((maker.renderer, maker.under_pieces()), (full, [])):
             renderer.update(maker.scene.data, maker.camera)

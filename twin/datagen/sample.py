@@ -14,7 +14,7 @@ import numpy as np
 
 from twin import config
 from twin.datagen import props
-from twin.datagen.apply import Stage
+from twin.datagen.apply import Stage, Staged
 from twin.datagen.codec import encode_depth, encode_image, encode_labels
 from twin.datagen.frames import OCCLUDER, FrameRenderer, RenderSettings
 from twin.datagen.randomize import (CameraRequest, SampleParams, draw_camera, draw_params,
@@ -195,6 +195,14 @@ class SampleMaker:
             yaws[square] = params.yaws[chess.square_name(square)]
         return pieces, offsets, yaws
 
+    def staged(self, params: SampleParams, board: chess.Board) -> Staged:
+        """Stage an image's scene (:meth:`twin.datagen.apply.Stage.apply`) and bring the
+        renderer's meshes and the visibility's hulls to the pieces' shapes it set."""
+        staged = self.stage.apply(params, board)
+        self.renderer.upload_meshes(staged.meshes)
+        self.visibility.stretch(staged.piece_scale)
+        return staged
+
     def make(self, index: int, fen: str, split: str) -> Sample:
         """Make the sample of a data set index showing a position.
 
@@ -205,18 +213,14 @@ class SampleMaker:
         rng = np.random.default_rng(seed)
         board = chess.Board(fen)
         params = draw_params(rng, board, self.cfg.ranges, self.aspect)
-        staged = self.stage.apply(params, board)
-        meshes = staged.meshes
+        staged = self.staged(params, board)
         pose = params.pose()
         K, T, geometry = self._place_camera(rng, params, pose)
         if params.camera.view != PHOTO_VIEW and params.square_size != config.SQUARE_SIZE:
             # A redraw left the person's photo for the robot's view: the robot's own board.
             params.square_size = config.SQUARE_SIZE
-            staged = self.stage.apply(params, board)
-            meshes = sorted(set(meshes) | set(staged.meshes))
+            staged = self.staged(params, board)
             K, T, geometry = self._geometry(params, pose)
-        self.renderer.upload_meshes(meshes)
-        self.visibility.stretch(staged.piece_scale)
         placements = staged.placements
         self.renderer.update(self.scene.data, render.camera_name(self.scene, self._view(params)))
         bgr, depth = self.renderer.bgr(depth=self.cfg.depth)
