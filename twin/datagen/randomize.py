@@ -479,11 +479,12 @@ def draw_params(rng: np.random.Generator, board: chess.Board, ranges: Ranges = R
     camera = draw_camera(rng, ranges, centre, aspect)
     sensor = _draw_sensor(rng, ranges)
     square = draw_square_size(rng, ranges.square_size, camera.view)
-    make_room(distractors, board_pose, square / config.SQUARE_SIZE)
+    board_scale = square / config.SQUARE_SIZE
+    make_room(distractors, board_pose, board_scale)
     scale = draw_proportions(rng, ranges.piece_width_scale, ranges.piece_height_scale)
     widest = max((w for w, _ in scale.values()), default=1.0)
     captured = draw_captured(rng, board, board_pose, ranges.captured_share,
-                             widest * square / config.SQUARE_SIZE, square / config.SQUARE_SIZE)
+                             widest * board_scale, board_scale)
     folds = draw_folds(rng, ranges.fold_share, materials["board"].look)
     return SampleParams(board_pose, offsets, yaws, lights, ambient, materials, distractors,
                         camera, sensor, domain=ranges.domain, captured=captured,
